@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(chimera VERSION 0.1.0 LANGUAGES CXX)
+
+# SPDX-License-Identifier: GPL-3.0-or-later
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# CGAL code is 10-450x slower unoptimized, so even "Debug" tests would crawl: keep -O2 everywhere.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(CHIMERA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(CHIMERA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL 5.5 REQUIRED)
+include(CGAL_Eigen3_support)
+find_package(nlohmann_json REQUIRED)
+find_package(assimp 5.2 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+# libzip's CMake config wants the zipcmp tools installed; pkg-config needs only the -dev package.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(ZLIB REQUIRED)
+find_package(GTest REQUIRED)
+
+# One library, its sources grouped by pipeline stage: src/chimera/<stage>/*.cpp.
+file(GLOB_RECURSE CHIMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/chimera/*.cpp)
+add_library(chimera_lib STATIC ${CHIMERA_SOURCES})
+set_target_properties(chimera_lib PROPERTIES OUTPUT_NAME chimera)
+target_include_directories(chimera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(chimera_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(chimera_lib
+  PUBLIC Eigen3::Eigen
+  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB)
+
+# The command-line program.
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+add_executable(chimera ${APP_SOURCES})
+target_compile_options(chimera PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(chimera PRIVATE chimera_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+enable_testing()
+add_subdirectory(tests)

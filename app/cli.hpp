@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The chimera command line: each command's arguments, parsed in main.cpp (the only file that
+// includes CLI11), and the function that runs it. Exit codes: 0 success, 2 bad input or usage,
+// 1 internal failure. Failures print one line: "chimera: error: FILE: what is wrong".
+#include <string>
+#include <vector>
+
+#include "chimera/core/status.hpp"
+
+namespace chimera::app {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternal = 1;
+constexpr int kExitBadInput = 2;
+
+// Prints the one-line error and returns the matching exit code.
+int report(const Error& e);
+
+struct InspectArgs {
+  std::string file;
+  std::vector<std::string> anims;
+  bool json = false;
+};
+int run_inspect(const InspectArgs& a);
+
+struct ConvertArgs {
+  std::string in;
+  std::string out;
+  std::string pose;          // "CLIP@SECONDS", empty for the rest pose
+  std::string units = "model";  // "model" or "mm"
+  double height_mm = 0.0;
+  std::vector<std::string> anims;
+  bool json = false;
+};
+int run_convert(const ConvertArgs& a);
+
+}  // namespace chimera::app

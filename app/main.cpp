@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+
+namespace chimera::app {
+
+int report(const Error& e) {
+  std::fprintf(stderr, "chimera: error: %s\n", e.what().c_str());
+  return e.kind == ErrorKind::BadInput ? kExitBadInput : kExitInternal;
+}
+
+}  // namespace chimera::app
+
+int main(int argc, char** argv) {
+  using namespace chimera::app;
+  CLI::App app{"chimera: evolve, animate and fabricate rigged creatures"};
+  app.set_version_flag("--version", "chimera 0.1.0");
+  app.require_subcommand(1);
+
+  InspectArgs inspect;
+  auto* ci = app.add_subcommand("inspect", "Report topology, skeleton, weights and clips of a model file");
+  ci->add_option("FILE", inspect.file, "Model file (glb, gltf, iqm, off, bvh, fbx, dae, x, obj, ply, stl)")->required();
+  ci->add_option("--anims", inspect.anims, "Extra clip files to attach (IQM animations, BVH, glb)");
+  ci->add_flag("--json", inspect.json, "Print the report as JSON");
+
+  ConvertArgs convert;
+  auto* cc = app.add_subcommand("convert", "Convert a model between formats (glb, gltf, obj, stl, 3mf out)");
+  cc->add_option("IN", convert.in, "Input model file")->required();
+  cc->add_option("OUT", convert.out, "Output file; its extension picks the format")->required();
+  cc->add_option("--pose", convert.pose, "Pose the mesh at CLIP@SECONDS before writing");
+  cc->add_option("--units", convert.units, "Output units: model (unchanged) or mm")
+      ->check(CLI::IsMember({"model", "mm"}));
+  cc->add_option("--height-mm", convert.height_mm, "With --units mm: scale so the model is this tall")
+      ->check(CLI::PositiveNumber);
+  cc->add_option("--anims", convert.anims, "Extra clip files to attach (IQM animations, BVH, glb)");
+  cc->add_flag("--json", convert.json, "Print a summary of what was written as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "chimera: error: %s (see chimera --help)\n", e.what());
+    return kExitBadInput;
+  }
+
+  try {
+    if (*ci) return run_inspect(inspect);
+    if (*cc) return run_convert(convert);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chimera: error: internal failure: %s\n", e.what());
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Reading characters from files: one entry point that picks the reader by content and extension.
+#include <filesystem>
+#include <vector>
+
+#include "chimera/core/model.hpp"
+#include "chimera/core/status.hpp"
+
+namespace chimera::io {
+
+struct LoadOptions {
+  // Clip files to attach (IQM animation files, BVH, glTF with the same joint names).
+  std::vector<std::filesystem::path> extra_clips;
+  // IQM: attach the animation-only files that the model's .cfg files list beside it.
+  bool sibling_animations = true;
+};
+
+// Reads glTF (.glb/.gltf), IQM, OFF/COFF, BVH, and through assimp FBX, DAE, X, OBJ, PLY, STL.
+// The result is welded (one vertex per surface point), validated, with normalized weights.
+Result<RiggedModel> load_model(const std::filesystem::path& path, const LoadOptions& opts = {});
+
+// Format names load_model accepts, for --help texts.
+const char* supported_input_formats();
+
+}  // namespace chimera::io

@@ -1,0 +1,23 @@
+# One GoogleTest executable per stage folder (tests/<stage>/*.cpp), discovered into CTest.
+include(GoogleTest)
+set(CHIMERA_TEST_DATA ${CMAKE_SOURCE_DIR}/data)
+set(CHIMERA_TEST_DIR ${CMAKE_SOURCE_DIR}/tests)
+
+file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(stage ${STAGES})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${stage})
+    file(GLOB stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+    if(stage_sources)
+      set(t test_${stage})
+      add_executable(${t} ${stage_sources})
+      target_link_libraries(${t} PRIVATE chimera_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+      target_compile_definitions(${t} PRIVATE
+        CHIMERA_DATA_DIR="${CHIMERA_TEST_DATA}"
+        CHIMERA_TEST_DIR="${CHIMERA_TEST_DIR}"
+        CHIMERA_EXE="$<TARGET_FILE:chimera>")
+      add_dependencies(${t} chimera)
+      gtest_discover_tests(${t} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+        PROPERTIES TIMEOUT 600)
+    endif()
+  endif()
+endforeach()
