@@ -34,6 +34,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_package(ZLIB REQUIRED)
 find_package(GTest REQUIRED)
+find_package(embree 3.13 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # One library, its sources grouped by pipeline stage: src/chimera/<stage>/*.cpp.
 file(GLOB_RECURSE CHIMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/chimera/*.cpp)
@@ -43,7 +46,7 @@ target_include_directories(chimera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(chimera_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera_lib
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB)
+  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree)
 
 # The command-line program.
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
@@ -53,3 +56,8 @@ target_link_libraries(chimera PRIVATE chimera_lib CLI11::CLI11 nlohmann_json::nl
 
 enable_testing()
 add_subdirectory(tests)
+
+option(CHIMERA_BENCH "Build benchmarks" ON)
+if(CHIMERA_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Bone heat timings: a 20k-triangle capped cylinder with a 3-joint chain, data/man/man.off (35k
+// triangles) with a hand-placed 10-joint skeleton, and the local update against the full solve.
+// Counters report the phases in milliseconds (visibility, factorization, solves).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <tuple>
+
+#include "chimera/io/load.hpp"
+#include "chimera/rig/bone_heat.hpp"
+#include "chimera/rig/dirty_region.hpp"
+
+using namespace chimera;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Closed cylinder along +Y, outward oriented: `around` x `rings` side quads, `cap_rings` rings per cap.
+Mesh capped_cylinder(double radius, double height, int around, int rings, int cap_rings) {
+  std::vector<Eigen::Vector3d> pts;
+  std::vector<Eigen::Vector3i> tris;
+  auto ring = [&](double y, double rho) {
+    const int start = static_cast<int>(pts.size());
+    for (int i = 0; i < around; ++i)
+      pts.emplace_back(rho * std::cos(2 * kPi * i / around), y, -rho * std::sin(2 * kPi * i / around));
+    return start;
+  };
+  auto connect = [&](int a, int b) {
+    for (int i = 0; i < around; ++i) {
+      const int i1 = (i + 1) % around;
+      tris.emplace_back(a + i, a + i1, b + i);
+      tris.emplace_back(a + i1, b + i1, b + i);
+    }
+  };
+  std::vector<int> side;
+  for (int k = 0; k <= rings; ++k) side.push_back(ring(height * k / rings, radius));
+  for (int k = 0; k < rings; ++k) connect(side[k], side[k + 1]);
+  int prev = side.front();
+  for (int c = cap_rings - 1; c >= 1; --c) {
+    const int r = ring(0.0, radius * c / cap_rings);
+    connect(r, prev);
+    prev = r;
+  }
+  pts.emplace_back(0, 0, 0);
+  for (int i = 0; i < around; ++i) tris.emplace_back(static_cast<int>(pts.size()) - 1, prev + (i + 1) % around, prev + i);
+  prev = side.back();
+  for (int c = cap_rings - 1; c >= 1; --c) {
+    const int r = ring(height, radius * c / cap_rings);
+    connect(prev, r);
+    prev = r;
+  }
+  pts.emplace_back(0, height, 0);
+  for (int i = 0; i < around; ++i) tris.emplace_back(prev + i, prev + (i + 1) % around, static_cast<int>(pts.size()) - 1);
+  Mesh m;
+  m.V.resize(pts.size(), 3);
+  for (size_t i = 0; i < pts.size(); ++i) m.V.row(i) = pts[i].transpose();
+  m.F.resize(tris.size(), 3);
+  for (size_t i = 0; i < tris.size(); ++i) m.F.row(i) = tris[i].transpose();
+  return m;
+}
+
+Skeleton chain(const std::vector<std::tuple<std::string, int, Eigen::Vector3d>>& joints) {
+  Skeleton s;
+  for (const auto& [name, parent, pos] : joints) {
+    Joint j;
+    j.name = name;
+    j.parent = parent;
+    j.rest.t = parent < 0 ? pos : Eigen::Vector3d(pos - std::get<2>(joints[parent]));
+    s.joints.push_back(j);
+  }
+  rebind_to_rest(s);
+  return s;
+}
+
+struct Case {
+  Mesh mesh;
+  Skeleton skeleton;
+};
+
+// 100 x 90 side quads and 5 cap rings: 19,800 triangles.
+const Case& cylinder_case() {
+  static const Case c{capped_cylinder(0.3, 3.0, 100, 90, 5),
+                      chain({{"lower", -1, {0, 0.6, 0}}, {"middle", 0, {0, 1.5, 0}}, {"upper", 1, {0, 2.4, 0}}})};
+  return c;
+}
+
+// Plain ASCII OFF, used only if the library's reader is not available in this build.
+bool read_off_minimal(const std::string& path, Mesh& m) {
+  std::ifstream in(path);
+  std::string magic;
+  int nv = 0, nf = 0, ne = 0;
+  if (!(in >> magic >> nv >> nf >> ne) || magic != "OFF") return false;
+  m.V.resize(nv, 3);
+  m.F.resize(nf, 3);
+  for (int v = 0; v < nv; ++v) in >> m.V(v, 0) >> m.V(v, 1) >> m.V(v, 2);
+  for (int f = 0; f < nf; ++f) {
+    int k = 0;
+    in >> k >> m.F(f, 0) >> m.F(f, 1) >> m.F(f, 2);
+    if (k != 3) return false;
+  }
+  return static_cast<bool>(in);
+}
+
+// man.off is Z-up, 1 unit tall, centred at the origin. Joints placed by hand from slices of the mesh.
+const Case* man_case() {
+  static const Case* c = [] () -> const Case* {
+    const std::string path = std::string(CHIMERA_DATA_DIR) + "/man/man.off";
+    Mesh mesh;
+    if (auto m = io::load_model(path); m.ok()) {
+      mesh = m->mesh;
+    } else if (!read_off_minimal(path, mesh)) {
+      return nullptr;
+    }
+    return new Case{mesh, chain({{"pelvis", -1, {-0.02, -0.02, -0.08}},
+                                 {"chest", 0, {-0.02, -0.03, 0.15}},
+                                 {"neck", 1, {-0.025, -0.03, 0.34}},
+                                 {"head", 2, {-0.028, -0.047, 0.42}},
+                                 {"hip.L", 0, {-0.09, 0.0, -0.12}},
+                                 {"knee.L", 4, {-0.125, 0.07, -0.3}},
+                                 {"ankle.L", 5, {-0.14, 0.1, -0.44}},
+                                 {"hip.R", 0, {0.07, -0.04, -0.12}},
+                                 {"knee.R", 7, {0.14, -0.04, -0.3}},
+                                 {"ankle.R", 8, {0.17, -0.05, -0.44}}})};
+  }();
+  return c;
+}
+
+void report(benchmark::State& state, const BoneHeatStats& st, const Case& c) {
+  state.counters["visibility_ms"] = st.visibility_ms;
+  state.counters["factor_ms"] = st.factorization_ms;
+  state.counters["solve_ms"] = st.solve_ms;
+  state.counters["total_ms"] = st.total_ms;
+  state.counters["triangles"] = c.mesh.num_faces();
+  state.counters["solves"] = st.solves;
+  state.counters["fallback_vertices"] = st.fallback_vertices;
+  state.counters["max_influences"] = st.max_influences;
+}
+
+void run_full(benchmark::State& state, const Case& c) {
+  BoneHeatStats st;
+  for (auto _ : state) {
+    auto w = bone_heat(c.mesh.V, c.mesh.F, c.skeleton, {}, &st);
+    if (!w.ok()) {
+      state.SkipWithError(w.error().what().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(w->nonZeros());
+  }
+  report(state, st, c);
+}
+
+void BM_BoneHeat_Cylinder20k(benchmark::State& state) { run_full(state, cylinder_case()); }
+
+void BM_BoneHeat_Man35k(benchmark::State& state) {
+  const Case* c = man_case();
+  if (!c) {
+    state.SkipWithError("data/man/man.off could not be read");
+    return;
+  }
+  run_full(state, *c);
+}
+
+// The merge's local update on the cylinder: a corrupted band of 6 rings around the middle bone,
+// found by dirty_region and re-solved, BVH shared; compare with BM_BoneHeat_Cylinder20k.
+void BM_BoneHeatLocal_Cylinder20k(benchmark::State& state) {
+  const Case& c = cylinder_case();
+  auto full = bone_heat(c.mesh.V, c.mesh.F, c.skeleton);
+  if (!full.ok()) {
+    state.SkipWithError(full.error().what().c_str());
+    return;
+  }
+  std::vector<std::vector<Influence>> rows(c.mesh.num_vertices());
+  std::vector<int> seeds;
+  for (int v = 0; v < c.mesh.num_vertices(); ++v) {
+    const double y = c.mesh.V(v, 1);
+    if (y > 1.9 && y < 2.1) {
+      rows[v] = {{0, 1.0}};
+      if (std::abs(y - 2.0) < 0.02) seeds.push_back(v);
+    } else {
+      for (SkinWeights::InnerIterator it(*full, v); it; ++it) rows[v].push_back({static_cast<int>(it.col()), it.value()});
+    }
+  }
+  const SkinWeights corrupted = make_weights(c.mesh.num_vertices(), c.skeleton.size(), rows);
+  BoneHeatStats st;
+  size_t region = 0;
+  for (auto _ : state) {
+    auto occ = RayOccluder::build(c.mesh.V, c.mesh.F);
+    auto dr = dirty_region(c.mesh.V, c.mesh.F, c.skeleton, corrupted, seeds, {}, {}, &*occ);
+    auto w = bone_heat_local(c.mesh.V, c.mesh.F, c.skeleton, corrupted, dr->region, dr->joints, {}, &st, &*occ);
+    region = dr->region.size();
+    benchmark::DoNotOptimize(w->nonZeros());
+  }
+  report(state, st, c);
+  state.counters["region_vertices"] = static_cast<double>(region);
+}
+
+}  // namespace
+
+BENCHMARK(BM_BoneHeat_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_BoneHeat_Man35k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_BoneHeatLocal_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_MAIN();

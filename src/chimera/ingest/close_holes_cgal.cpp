@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Hole filling with CGAL Polygon Mesh Processing; CGAL stays inside this translation unit.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <array>
+#include <iterator>
+#include <vector>
+
+#include "chimera/ingest/make_watertight.hpp"
+
+namespace chimera {
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using SurfaceMesh = CGAL::Surface_mesh<K::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+}  // namespace
+
+HoleFilling fill_holes(const MatrixX3d& V, const MatrixX3i& F, bool fair, MatrixX3d& V_out, MatrixX3i& F_out) {
+  HoleFilling r;
+  std::vector<K::Point_3> points(V.rows());
+  for (int i = 0; i < V.rows(); ++i) points[i] = K::Point_3(V(i, 0), V(i, 1), V(i, 2));
+  std::vector<std::array<std::size_t, 3>> faces(F.rows());
+  for (int f = 0; f < F.rows(); ++f) faces[f] = {std::size_t(F(f, 0)), std::size_t(F(f, 1)), std::size_t(F(f, 2))};
+  // Orienting the soup also splits the vertices where the surface is not a manifold (three faces
+  // on an edge, two cones at a vertex): a halfedge structure cannot hold those.
+  const std::size_t n_in = points.size();
+  PMP::orient_polygon_soup(points, faces);
+  r.split_vertices = static_cast<int>(points.size() - n_in);
+
+  SurfaceMesh sm;
+  PMP::polygon_soup_to_polygon_mesh(points, faces, sm);
+
+  std::vector<SurfaceMesh::Halfedge_index> cycles;
+  PMP::extract_boundary_cycles(sm, std::back_inserter(cycles));
+  for (auto h : cycles) {
+    if (!is_border(h, sm)) continue;  // closed meanwhile by an earlier patch
+    std::vector<SurfaceMesh::Face_index> patch_faces;
+    std::vector<SurfaceMesh::Vertex_index> patch_vertices;
+    if (fair)
+      PMP::triangulate_refine_and_fair_hole(sm, h, std::back_inserter(patch_faces),
+                                            std::back_inserter(patch_vertices));
+    else
+      PMP::triangulate_and_refine_hole(sm, h, std::back_inserter(patch_faces), std::back_inserter(patch_vertices));
+    if (!patch_faces.empty()) ++r.holes_filled;
+  }
+  std::vector<SurfaceMesh::Halfedge_index> left;
+  PMP::extract_boundary_cycles(sm, std::back_inserter(left));
+  r.holes_unfilled = static_cast<int>(left.size());
+
+  // Only additions happened, so vertex i < #points is still point i.
+  V_out.resize(sm.number_of_vertices(), 3);
+  for (auto v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    V_out.row(v.idx()) << p.x(), p.y(), p.z();
+  }
+  F_out.resize(sm.number_of_faces(), 3);
+  int f = 0;
+  for (auto fd : sm.faces()) {
+    int k = 0;
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) F_out(f, k++) = static_cast<int>(v.idx());
+    ++f;
+  }
+  return r;
+}
+
+}  // namespace chimera

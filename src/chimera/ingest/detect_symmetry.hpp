@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Reflection symmetry of a shape: the plane, its residual, and the left/right joint pairs.
+#include <utility>
+#include <vector>
+
+#include "chimera/core/mesh.hpp"
+#include "chimera/core/model.hpp"
+
+namespace chimera {
+
+struct SymmetryOptions {
+  int samples = 4000;         // area-weighted surface samples
+  int max_iterations = 30;    // ICP-style refinements per candidate plane
+  double trim = 0.9;          // fraction of best correspondences used (ignores asymmetric details)
+  unsigned seed = 1;          // sampling is deterministic
+  double pair_tolerance = 0.05;  // joint pairs: mirrored distance below this fraction of the bbox diagonal
+};
+
+struct SymmetryResult {
+  SymmetryPlane plane;         // error: trimmed RMS distance of mirrored samples to the surface samples
+  double relative_error = 0;   // plane.error / bounding-box diagonal
+  // Joint index pairs (a, b) with b the mirror image of a, a < b; self-symmetric joints are (j, j).
+  std::vector<std::pair<int, int>> joint_pairs;
+};
+
+// Finds the best reflection plane among the principal and coordinate planes through the centroid,
+// each refined by alternating closest-point correspondence and a closed-form plane fit.
+// V is #V by 3, F is #F by 3; skeleton may be empty.
+SymmetryResult detect_symmetry(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& skeleton,
+                               const SymmetryOptions& opts = {});
+
+}  // namespace chimera

@@ -1,0 +1,665 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "chimera/ingest/make_watertight.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "chimera/core/geometry.hpp"
+#include "chimera/core/self_intersection.hpp"
+#include "chimera/core/topology.hpp"
+#include "chimera/ingest/transfer_weights.hpp"
+
+namespace chimera {
+
+namespace {
+
+std::string plural(int n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// Reverses every face (and its corner tables) so that the surface's normals flip.
+void flip_faces(Mesh& m) {
+  m.F.col(1).swap(m.F.col(2));
+  if (m.FTC.rows()) m.FTC.col(1).swap(m.FTC.col(2));
+  if (m.FN.rows()) m.FN.col(1).swap(m.FN.col(2));
+}
+
+// The rows of F whose index is listed, as a new face table on the same vertices.
+MatrixX3i select_faces(const MatrixX3i& F, const std::vector<int>& faces) {
+  MatrixX3i out(faces.size(), 3);
+  for (size_t i = 0; i < faces.size(); ++i) out.row(i) = F.row(faces[i]);
+  return out;
+}
+
+// src restricted to the listed faces, with its corner tables; vertices stay indexed as before.
+Mesh select_mesh(const Mesh& src, const std::vector<int>& faces) {
+  Mesh m;
+  m.V = src.V;
+  m.C = src.C;
+  m.F = select_faces(src.F, faces);
+  if (src.has_uv()) {
+    m.TC = src.TC;
+    m.FTC = select_faces(src.FTC, faces);
+  }
+  if (src.has_normals()) {
+    m.N = src.N;
+    m.FN = select_faces(src.FN, faces);
+  }
+  if (src.FM.size()) {
+    m.FM.resize(faces.size());
+    for (size_t i = 0; i < faces.size(); ++i) m.FM[i] = src.FM[faces[i]];
+  }
+  return m;
+}
+
+// One component of (V, F) as a compact solid.
+Solid extract_solid(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
+  std::vector<int> remap(V.rows(), -1);
+  Solid s;
+  s.F.resize(faces.size(), 3);
+  int n = 0;
+  for (size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      int& r = remap[F(faces[i], k)];
+      if (r < 0) r = n++;
+      s.F(i, k) = r;
+    }
+  s.V.resize(n, 3);
+  for (int v = 0; v < V.rows(); ++v)
+    if (remap[v] >= 0) s.V.row(remap[v]) = V.row(v);
+  return s;
+}
+
+// Faces of each vertex-connected component.
+std::vector<std::vector<int>> component_faces(const MatrixX3i& F, int num_vertices) {
+  Eigen::VectorXi comp;
+  const int n = F.rows() ? connected_components(F, num_vertices, comp) : 0;
+  std::vector<std::vector<int>> out(n);
+  for (int f = 0; f < F.rows(); ++f) out[comp[f]].push_back(f);
+  return out;
+}
+
+double area_of(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
+  double a = 0;
+  for (int f : faces) {
+    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
+    a += 0.5 * (q - p).cross(r - p).norm();
+  }
+  return a;
+}
+
+double volume_of(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
+  double vol = 0;
+  for (int f : faces) {
+    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
+    vol += p.dot(q.cross(r));
+  }
+  return vol / 6.0;
+}
+
+// Edge length of equilateral triangles that tile `area` with about `faces` of them.
+double edge_for_face_count(double area, int faces) {
+  return std::sqrt(4.0 * area / (std::sqrt(3.0) * std::max(faces, 1)));
+}
+
+struct Candidate {
+  MatrixX3d V;
+  MatrixX3i F;
+};
+
+// Generalized winding number of the closed surface (V, F restricted to `faces`) around p
+// (Van Oosterom and Strackee's solid angle of each triangle over 4 pi): 1 inside, 0 outside.
+double winding_number(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces, const Eigen::Vector3d& p) {
+  double sum = 0;
+  for (int f : faces) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose() - p, b = V.row(F(f, 1)).transpose() - p,
+                          c = V.row(F(f, 2)).transpose() - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    sum += 2.0 * std::atan2(num, den);
+  }
+  return sum / (4.0 * 3.14159265358979323846);
+}
+
+// Drops shells that lie inside the others' volume without touching them: the union of a solid
+// with one inside it is the outer solid. Returns how many were dropped.
+int drop_enclosed_shells(MatrixX3d& V, MatrixX3i& F) {
+  auto shells = component_faces(F, static_cast<int>(V.rows()));
+  if (shells.size() < 2) return 0;
+  std::vector<int> keep;
+  int dropped = 0;
+  for (size_t c = 0; c < shells.size(); ++c) {
+    std::vector<int> others;
+    for (size_t d = 0; d < shells.size(); ++d)
+      if (d != c) others.insert(others.end(), shells[d].begin(), shells[d].end());
+    const int f = shells[c][0];
+    const Eigen::Vector3d p = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+    if (winding_number(V, F, others, p) > 0.5) {
+      ++dropped;
+      continue;
+    }
+    keep.insert(keep.end(), shells[c].begin(), shells[c].end());
+  }
+  if (dropped) {
+    std::sort(keep.begin(), keep.end());
+    Solid s = extract_solid(V, F, keep);
+    V = std::move(s.V);
+    F = std::move(s.F);
+  }
+  return dropped;
+}
+
+// A closed hexagonal prism around the segment a-b, outward oriented.
+Solid prism(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+  const Eigen::Vector3d axis = (b - a).normalized();
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  Solid s;
+  s.V.resize(14, 3);
+  for (int i = 0; i < 6; ++i) {
+    const double t = 2.0 * 3.14159265358979323846 * i / 6.0;
+    const Eigen::Vector3d d = radius * (std::cos(t) * u + std::sin(t) * v);
+    s.V.row(i) = (a + d).transpose();
+    s.V.row(6 + i) = (b + d).transpose();
+  }
+  s.V.row(12) = a.transpose();
+  s.V.row(13) = b.transpose();
+  s.F.resize(24, 3);
+  for (int i = 0; i < 6; ++i) {
+    const int j = (i + 1) % 6;
+    s.F.row(4 * i + 0) << i, j, 6 + j;
+    s.F.row(4 * i + 1) << i, 6 + j, 6 + i;
+    s.F.row(4 * i + 2) << 12, j, i;
+    s.F.row(4 * i + 3) << 13, 6 + i, 6 + j;
+  }
+  if (signed_volume(s.V, s.F) < 0) s.F.col(1).swap(s.F.col(2));
+  return s;
+}
+
+// Joins shells that the union left apart (parts modelled with a small gap between them, as
+// armour over a body) by thin prisms across the narrowest gap, nearest shell first, and unites
+// everything. Fails when a gap is wider than max_gap: then the shape is wrapped instead.
+bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius, WatertightReport& rep,
+                   std::string& why) {
+  auto shells = component_faces(F, static_cast<int>(V.rows()));
+  if (shells.size() < 2) return true;
+  std::vector<double> area(shells.size());
+  for (size_t c = 0; c < shells.size(); ++c) area[c] = area_of(V, F, shells[c]);
+  const size_t main = std::max_element(area.begin(), area.end()) - area.begin();
+  std::vector<int> connected = shells[main];
+  std::vector<char> done(shells.size(), 0);
+  done[main] = 1;
+  std::vector<Solid> operands{extract_solid(V, F, shells[main])};
+  std::vector<double> gaps;
+  for (size_t round = 1; round < shells.size(); ++round) {
+    const ClosestPointIndex index(V, select_faces(F, connected));
+    double best = std::numeric_limits<double>::infinity();
+    size_t best_shell = 0;
+    Eigen::Vector3d from, to;
+    for (size_t c = 0; c < shells.size(); ++c) {
+      if (done[c]) continue;
+      std::vector<char> seen(V.rows(), 0);
+      for (int f : shells[c])
+        for (int k = 0; k < 3; ++k) {
+          const int v = F(f, k);
+          if (seen[v]) continue;
+          seen[v] = 1;
+          const auto h = index.closest(V.row(v).transpose());
+          if (h.squared_distance < best) {
+            best = h.squared_distance;
+            best_shell = c;
+            from = V.row(v).transpose();
+            to = h.point;
+          }
+        }
+    }
+    const double gap = std::sqrt(best);
+    if (gap > max_gap) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "a part stays %.3g away from the rest (more than %.3g)", gap, max_gap);
+      why = buf;
+      return false;
+    }
+    // The prism reaches a radius into both shells so that the union overlaps them robustly.
+    const double radius = std::max(min_radius, 1.5 * gap);
+    Eigen::Vector3d dir = to - from;
+    if (dir.norm() < 1e-3 * radius) {
+      const int f = shells[best_shell][0];
+      dir = face_normals(V, select_faces(F, {f})).row(0).transpose();
+    }
+    dir.normalize();
+    operands.push_back(extract_solid(V, F, shells[best_shell]));
+    operands.push_back(prism(from - radius * dir, to + radius * dir, radius));
+    gaps.push_back(gap);
+    done[best_shell] = 1;
+    connected.insert(connected.end(), shells[best_shell].begin(), shells[best_shell].end());
+  }
+  MatrixX3d BV;
+  MatrixX3i BF;
+  if (!union_of_solids(operands, BV, BF, &why)) {
+    why = "bridging the separate parts failed: " + why;
+    return false;
+  }
+  V = std::move(BV);
+  F = std::move(BF);
+  std::ostringstream s;
+  s << "bridged " << plural(static_cast<int>(gaps.size()), "separate part", "separate parts")
+    << " to the rest across gaps of";
+  for (double g : gaps) s << " " << std::setprecision(3) << g;
+  rep.steps.push_back(s.str());
+  rep.bridges = static_cast<int>(gaps.size());
+  return true;
+}
+
+// Fill holes, orient, unite. Returns false with the reason when the light repair cannot give a
+// valid solid, so that the caller wraps instead.
+bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightOptions& opts, double diag,
+                       double total_area, WatertightReport& rep, Candidate& out, std::string& why) {
+  MatrixX3d V2;
+  MatrixX3i F2;
+  const HoleFilling hf = fill_holes(V, F, opts.fair_holes, V2, F2);
+  rep.holes_filled = hf.holes_filled;
+  rep.holes_unfilled = hf.holes_unfilled;
+  if (hf.split_vertices > 0)
+    rep.steps.push_back("split " + plural(hf.split_vertices, "non-manifold vertex", "non-manifold vertices"));
+  if (hf.holes_filled > 0)
+    rep.steps.push_back("filled " + plural(hf.holes_filled, "hole", "holes") +
+                        (opts.fair_holes ? " (refined, faired)" : " (refined)"));
+  if (hf.holes_unfilled > 0) {
+    why = plural(hf.holes_unfilled, "hole", "holes") + " could not be filled";
+    return false;
+  }
+  const TopologyReport t = analyze_topology(F2, static_cast<int>(V2.rows()));
+  if (!t.closed() || !t.manifold() || !t.oriented()) {
+    why = "filling left " + std::to_string(t.boundary_edges) + " border, " + std::to_string(t.nonmanifold_edges) +
+          " non-manifold edges and " + std::to_string(t.nonmanifold_vertices) + " non-manifold vertices";
+    return false;
+  }
+
+  // Orient every closed part outwards on its own: the union treats each as a solid. Splitting
+  // non-manifold edges can leave flat slivers (two faces back to back); small ones go.
+  auto parts = component_faces(F2, static_cast<int>(V2.rows()));
+  const double tiny_volume = 1e-9 * diag * diag * diag;
+  int flipped = 0, slivers = 0;
+  std::vector<int> kept;
+  for (size_t c = 0; c < parts.size(); ++c) {
+    const double vol = volume_of(V2, F2, parts[c]);
+    if (std::abs(vol) <= tiny_volume) {
+      if (area_of(V2, F2, parts[c]) < opts.min_component_area_fraction * total_area) {
+        ++slivers;
+        continue;
+      }
+      why = "a part with " + plural(static_cast<int>(parts[c].size()), "face", "faces") + " encloses no volume";
+      return false;
+    }
+    if (vol < 0) {
+      for (int f : parts[c]) std::swap(F2(f, 1), F2(f, 2));
+      ++flipped;
+    }
+    kept.insert(kept.end(), parts[c].begin(), parts[c].end());
+  }
+  if (slivers) {
+    rep.components_removed += slivers;
+    rep.steps.push_back("removed " + plural(slivers, "flat sliver", "flat slivers"));
+    std::sort(kept.begin(), kept.end());
+    Solid s = extract_solid(V2, F2, kept);
+    V2 = std::move(s.V);
+    F2 = std::move(s.F);
+    parts = component_faces(F2, static_cast<int>(V2.rows()));
+  }
+  if (flipped) {
+    rep.orientation_fixed = true;
+    rep.steps.push_back("reversed " + plural(flipped, "inside-out part", "inside-out parts"));
+  }
+
+  // Pairs inside one part make it unusable as a boolean operand; pairs across parts are what
+  // the union resolves.
+  Eigen::VectorXi comp;
+  connected_components(F2, static_cast<int>(V2.rows()), comp);
+  int self_intersecting = 0;
+  {
+    std::vector<char> bad(parts.size(), 0);
+    for (const auto& [a, b] : self_intersecting_faces(V2, F2))
+      if (comp[a] == comp[b]) bad[comp[a]] = 1;
+    for (char b : bad) self_intersecting += b;
+  }
+
+  if (parts.size() == 1 && self_intersecting == 0) {
+    out.V = std::move(V2);
+    out.F = std::move(F2);
+    return true;
+  }
+  bool united = false;
+  if (self_intersecting == 0) {
+    std::vector<double> volume(parts.size());
+    for (size_t c = 0; c < parts.size(); ++c) volume[c] = volume_of(V2, F2, parts[c]);
+    std::vector<size_t> order(parts.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return volume[a] > volume[b]; });
+    std::vector<Solid> solids;
+    for (size_t c : order) solids.push_back(extract_solid(V2, F2, parts[c]));
+    std::string union_why;
+    united = union_of_solids(solids, out.V, out.F, &union_why);
+    if (united)
+      rep.steps.push_back("united " + std::to_string(solids.size()) + " parts by corefinement");
+    else
+      rep.steps.push_back("the corefinement union failed: " + union_why);
+  } else {
+    rep.steps.push_back(self_intersecting == 1 ? std::string("1 part intersects itself")
+                                               : std::to_string(self_intersecting) + " parts intersect themselves");
+  }
+  if (!united) {
+    // Parts that intersect themselves (or a union that failed): autorefine everything at once.
+    // CGAL rejects three triangles meeting in one point, which modellers' exact placements
+    // produce (mirrored parts meeting on the symmetry plane); a jitter far below the model's
+    // precision breaks such ties.
+    united = self_union(V2, F2, out.V, out.F, &why);
+    for (int attempt = 1; !united && attempt <= 2; ++attempt) {
+      std::mt19937 rng(attempt);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      MatrixX3d J = V2;
+      const double amount = 1e-6 * attempt * diag;
+      for (int i = 0; i < J.rows(); ++i)
+        for (int k = 0; k < 3; ++k) J(i, k) += amount * u(rng);
+      std::string again;
+      united = self_union(J, F2, out.V, out.F, &again);
+      if (united) {
+        char buf[120];
+        std::snprintf(buf, sizeof buf, "jittered vertices by %.2g to resolve degenerate intersections", amount);
+        rep.steps.push_back(buf);
+      }
+    }
+    if (!united) return false;
+    rep.steps.push_back("united " + plural(static_cast<int>(parts.size()), "part", "parts") +
+                        " by autorefinement (self-union)");
+  }
+  // The union contains every part, so it cannot be much smaller than the largest; CGAL's
+  // experimental self-union sometimes discards the wrong side of a tangle instead of failing.
+  double largest_volume = 0, largest_area = 0;
+  for (const auto& part : parts) {
+    largest_volume = std::max(largest_volume, volume_of(V2, F2, part));
+    largest_area = std::max(largest_area, area_of(V2, F2, part));
+  }
+  if (signed_volume(out.V, out.F) < 0.7 * largest_volume || surface_area(out.V, out.F) < 0.5 * largest_area) {
+    why = "the union lost most of the largest part";
+    return false;
+  }
+  rep.union_used = true;
+  rep.union_operands = static_cast<int>(parts.size());
+  const int nested = drop_enclosed_shells(out.V, out.F);
+  if (nested) rep.steps.push_back("dropped " + plural(nested, "enclosed shell", "enclosed shells"));
+  if (!bridge_shells(out.V, out.F, opts.max_bridge_gap_fraction * diag, opts.bridge_radius_fraction * diag, rep,
+                     why))
+    return false;
+  if (!is_watertight_solid(out.V, out.F, &why)) {
+    why = "after the union: " + why;
+    return false;
+  }
+  return true;
+}
+
+// Alpha wrap of the soup, grown until it is one shell, then remeshed isotropically.
+bool repair_by_wrapping(const MatrixX3d& V, const MatrixX3i& F, const WatertightOptions& opts, double diag,
+                        int target_faces, WatertightReport& rep, Candidate& out, std::string& why) {
+  double alpha = diag / opts.wrap_alpha_ratio;
+  const double offset = diag / opts.wrap_offset_ratio;
+  MatrixX3d W;
+  MatrixX3i WF;
+  for (int attempt = 0;; ++attempt) {
+    alpha_wrap(V, F, alpha, offset, W, WF);
+    if (WF.rows() == 0) {
+      why = "alpha wrapping produced no surface";
+      return false;
+    }
+    auto shells = component_faces(WF, static_cast<int>(W.rows()));
+    if (shells.size() == 1 || attempt >= opts.wrap_retries) {
+      if (shells.size() > 1) {
+        // Keep the largest shell; say how much was lost.
+        std::vector<double> area(shells.size());
+        for (size_t c = 0; c < shells.size(); ++c) area[c] = area_of(W, WF, shells[c]);
+        const size_t best = std::max_element(area.begin(), area.end()) - area.begin();
+        const double total = std::accumulate(area.begin(), area.end(), 0.0);
+        Solid s = extract_solid(W, WF, shells[best]);
+        W = std::move(s.V);
+        WF = std::move(s.F);
+        rep.components_removed += static_cast<int>(shells.size() - 1);
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "dropped %d separate wrapped shells (%.2f%% of the wrapped area)",
+                      static_cast<int>(shells.size() - 1), 100.0 * (1.0 - area[best] / total));
+        rep.steps.push_back(buf);
+      }
+      break;
+    }
+    alpha *= opts.wrap_alpha_growth;
+  }
+  rep.wrap_used = true;
+  rep.wrap_alpha = alpha;
+  rep.wrap_offset = offset;
+  {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "alpha-wrapped as a solid (alpha %.4g, offset %.4g): %d faces", alpha, offset,
+                  static_cast<int>(WF.rows()));
+    rep.steps.push_back(buf);
+  }
+  if (signed_volume(W, WF) < 0) {
+    for (int f = 0; f < WF.rows(); ++f) std::swap(WF(f, 1), WF(f, 2));
+  }
+  // A wrapped sheet is a slab 2 offsets thick (volume / half its area); a solid is far thicker.
+  if (std::abs(signed_volume(W, WF)) < 4.0 * offset * 0.5 * surface_area(W, WF))
+    throw InputError("the surface encloses no volume (it is flat or a single open sheet)");
+  if (target_faces > 0) {
+    MatrixX3d R = W;
+    MatrixX3i RF = WF;
+    remesh_isotropic(R, RF, edge_for_face_count(surface_area(W, WF), target_faces), opts.remesh_iterations);
+    std::string remesh_why;
+    if (is_watertight_solid(R, RF, &remesh_why)) {
+      W = std::move(R);
+      WF = std::move(RF);
+      rep.remeshed = true;
+      rep.steps.push_back("remeshed isotropically to " + std::to_string(WF.rows()) + " faces");
+    } else {
+      rep.steps.push_back("kept the wrap unremeshed (remeshing gave: " + remesh_why + ")");
+    }
+  }
+  if (!is_watertight_solid(W, WF, &why)) {
+    why = "the wrap is not a valid solid: " + why;
+    return false;
+  }
+  out.V = std::move(W);
+  out.F = std::move(WF);
+  return true;
+}
+
+}  // namespace
+
+bool is_watertight_solid(const MatrixX3d& V, const MatrixX3i& F, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (F.rows() == 0) return fail("no faces");
+  const TopologyReport t = analyze_topology(F, static_cast<int>(V.rows()));
+  if (t.boundary_edges) return fail(plural(t.boundary_edges, "border edge", "border edges"));
+  if (t.nonmanifold_edges) return fail(plural(t.nonmanifold_edges, "non-manifold edge", "non-manifold edges"));
+  if (t.nonmanifold_vertices)
+    return fail(plural(t.nonmanifold_vertices, "non-manifold vertex", "non-manifold vertices"));
+  if (t.inconsistent_edges) return fail(plural(t.inconsistent_edges, "inconsistently oriented edge", "inconsistently oriented edges"));
+  if (t.components != 1) return fail(std::to_string(t.components) + " components");
+  if (!(signed_volume(V, F) > 0)) return fail("non-positive volume (inside out or flat)");
+  if (!self_intersecting_faces(V, F, 1).empty()) return fail("self-intersecting faces");
+  return true;
+}
+
+std::string WatertightReport::summary() const {
+  std::ostringstream s;
+  if (already_watertight) {
+    s << (orientation_fixed ? "watertight after reversing its faces" : "already watertight");
+  } else {
+    std::vector<std::string> what;
+    if (components_removed) what.push_back("removed " + plural(components_removed, "component", "components"));
+    if (holes_filled && !wrap_used) what.push_back("filled " + plural(holes_filled, "hole", "holes"));
+    if (union_used) what.push_back("united " + std::to_string(union_operands) + " parts");
+    if (wrap_used) what.push_back(remeshed ? "alpha-wrapped and remeshed" : "alpha-wrapped");
+    if (what.empty() && orientation_fixed) what.push_back("reoriented");
+    for (size_t i = 0; i < what.size(); ++i) s << (i ? ", " : "") << what[i];
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf, ": %d -> %d faces, 1 component, genus %d, %.2f s", faces_before, faces_after,
+                genus_after, seconds);
+  s << buf;
+  return s.str();
+}
+
+Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions& opts) {
+  return guard(m.meta.source_file, [&]() -> WatertightReport {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (auto e = validate_mesh(m.mesh); !e.empty()) throw InputError(e);
+    if (m.rigged() && (m.weights.rows() != m.mesh.V.rows() || m.weights.cols() != m.skeleton.size()))
+      throw InputError("skin weights do not match the mesh and skeleton");
+    WatertightReport rep;
+    auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+    // Work on a copy, so that m is untouched on failure. Welding is load_model's job; doing it
+    // again is a no-op then, and rescues callers that built the model themselves.
+    RiggedModel w;
+    w.mesh = m.mesh;
+    w.skeleton = m.skeleton;
+    w.weights = m.weights;
+    const int unwelded = w.mesh.num_vertices();
+    weld_model(w);
+    if (w.mesh.num_vertices() != unwelded)
+      rep.steps.push_back("welded " + plural(unwelded - w.mesh.num_vertices(), "duplicate vertex", "duplicate vertices"));
+    const Mesh& src = w.mesh;
+    if (src.F.rows() == 0) throw InputError("no triangles left after welding");
+
+    const TopologyReport before = analyze_topology(src.F, src.num_vertices());
+    rep.vertices_before = before.vertices;
+    rep.faces_before = before.faces;
+    rep.components_before = before.components;
+    rep.boundary_edges_before = before.boundary_edges;
+    rep.nonmanifold_edges_before = before.nonmanifold_edges;
+    rep.nonmanifold_vertices_before = before.nonmanifold_vertices;
+    rep.inconsistent_edges_before = before.inconsistent_edges;
+    rep.self_intersections_before = static_cast<int>(self_intersecting_faces(src.V, src.F).size());
+    rep.volume_before = signed_volume(src.V, src.F);
+
+    const double total_area = surface_area(src.V, src.F);
+    const double diag = bounding_box(src.V).diagonal();
+    if (!(total_area > 0) || !(diag > 0)) throw InputError("the surface has no area");
+
+    auto commit = [&](Mesh mesh, SkinWeights weights) {
+      m.mesh = std::move(mesh);
+      if (m.rigged()) m.weights = std::move(weights);
+      if (!m.meta.parts.empty()) {
+        m.meta.parts.clear();  // face lists of the old surface
+        rep.steps.push_back("cleared the part segmentation of the old surface");
+      }
+      const TopologyReport after = analyze_topology(m.mesh.F, m.mesh.num_vertices());
+      rep.vertices_after = after.vertices;
+      rep.faces_after = after.faces;
+      rep.genus_after = after.genus;
+      rep.volume_after = signed_volume(m.mesh.V, m.mesh.F);
+      rep.seconds = seconds();
+    };
+
+    const bool closed_solid = before.closed() && before.manifold() && before.oriented() && before.components == 1 &&
+                              rep.self_intersections_before == 0;
+    const double tiny_volume = 1e-9 * diag * diag * diag;
+    if (closed_solid && std::abs(rep.volume_before) > tiny_volume) {
+      rep.already_watertight = true;
+      Mesh mesh = src;
+      if (rep.volume_before < 0) {
+        flip_faces(mesh);
+        rep.orientation_fixed = true;
+        rep.steps.push_back("reversed all faces (the surface was inside out)");
+      } else {
+        rep.steps.push_back("already one closed, oriented 2-manifold without self-intersections");
+      }
+      commit(std::move(mesh), w.weights);
+      return rep;
+    }
+    if (closed_solid) throw InputError("the closed surface encloses no volume");
+
+    // Drop specks; keep at least the largest component.
+    auto comps = component_faces(src.F, src.num_vertices());
+    std::vector<double> comp_area(comps.size());
+    for (size_t c = 0; c < comps.size(); ++c) comp_area[c] = area_of(src.V, src.F, comps[c]);
+    const size_t largest = std::max_element(comp_area.begin(), comp_area.end()) - comp_area.begin();
+    std::vector<int> kept_faces;
+    double removed_area = 0;
+    for (size_t c = 0; c < comps.size(); ++c) {
+      if (c != largest && comp_area[c] < opts.min_component_area_fraction * total_area) {
+        ++rep.components_removed;
+        removed_area += comp_area[c];
+        continue;
+      }
+      kept_faces.insert(kept_faces.end(), comps[c].begin(), comps[c].end());
+    }
+    std::sort(kept_faces.begin(), kept_faces.end());
+    rep.area_removed_fraction = removed_area / total_area;
+    if (rep.components_removed) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "removed %d tiny %s (%.3f%% of the area)", rep.components_removed,
+                    rep.components_removed == 1 ? "component" : "components", 100.0 * rep.area_removed_fraction);
+      rep.steps.push_back(buf);
+    }
+    const Mesh kept = select_mesh(src, kept_faces);
+
+    Candidate result;
+    std::string why;
+    bool ok = false;
+    if (!opts.force_wrap) {
+      ok = repair_by_filling(kept.V, kept.F, opts, diag, total_area, rep, result, why);
+      if (!ok) {
+        rep.fallback_reason = why;
+        rep.steps.push_back("abandoned filling and union: " + why);
+        rep.union_used = false;
+      }
+    } else {
+      rep.fallback_reason = "wrapping was forced";
+    }
+    if (!ok) {
+      const int target = opts.remesh_target_faces < 0    ? 0
+                         : opts.remesh_target_faces == 0 ? std::max(5000, rep.faces_before)
+                                                         : opts.remesh_target_faces;
+      if (!repair_by_wrapping(kept.V, kept.F, opts, diag, target, rep, result, why))
+        throw std::runtime_error("could not make the surface watertight: " + why);
+    }
+
+    // Carry everything over from the kept part of the input.
+    const ClosestPointIndex index(kept.V, kept.F);
+    Mesh mesh;
+    mesh.V = std::move(result.V);
+    mesh.F = std::move(result.F);
+    transfer_surface_attributes(kept, index, mesh);
+    rep.uv_transferred = kept.has_uv();
+    if (kept.has_uv())
+      rep.steps.push_back(rep.wrap_used ? "re-derived UVs on the new surface by closest point"
+                                        : "carried UVs over by closest point (unchanged on kept faces)");
+    for (int v = 0; v < mesh.V.rows(); ++v)
+      rep.max_weight_transfer_distance =
+          std::max(rep.max_weight_transfer_distance, std::sqrt(index.closest(mesh.V.row(v).transpose()).squared_distance));
+    SkinWeights weights;
+    if (m.rigged()) {
+      weights = transfer_weights(index, kept.F, w.weights, kept.V, mesh.V);
+      if (auto e = validate_weights(weights, 1e-9); !e.empty())
+        throw std::runtime_error("weight transfer failed: " + e);
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "carried skin weights over by closest point (farthest %.3g)",
+                    rep.max_weight_transfer_distance);
+      rep.steps.push_back(buf);
+    }
+    if (auto e = validate_mesh(mesh); !e.empty()) throw std::runtime_error("repaired mesh is invalid: " + e);
+    commit(std::move(mesh), std::move(weights));
+    return rep;
+  });
+}
+
+}  // namespace chimera

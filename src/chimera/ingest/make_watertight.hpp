@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Ingest step 1: turn a character's surface into one closed, oriented, single-component 2-manifold
+// without self-intersections, the kind of solid that segmentation, merging and printing assume.
+//
+// The repair is as light as the input allows. A watertight input passes through untouched. An open
+// or multi-part one loses its specks, has its holes filled (refined and faired), its parts oriented
+// outwards and united into one solid by a corefinement boolean. Where that cannot work (parts that
+// intersect themselves, non-manifold pieces, a failed union, shells that stay apart) the whole
+// surface is remeshed as a solid by alpha wrapping. Skin weights, UVs, normals, colours and
+// materials are carried onto every new or moved vertex from the input by closest-point
+// interpolation.
+#include <string>
+#include <vector>
+
+#include "chimera/core/mesh.hpp"
+#include "chimera/core/model.hpp"
+#include "chimera/core/status.hpp"
+
+namespace chimera {
+
+// The paper assumes watertight inputs and gives no constants for this step; these are ours.
+struct WatertightOptions {
+  // Components (vertex-connected) whose area is below this fraction of the total are dropped.
+  double min_component_area_fraction = 0.005;
+  // Holes are triangulated, refined to the surrounding density and faired (C1 membrane).
+  bool fair_holes = true;
+  // Skip the fill-and-union attempt and wrap directly.
+  bool force_wrap = false;
+  // Parts the union leaves apart are joined by thin prisms across gaps up to this fraction of
+  // the diagonal (wider gaps: the shape is wrapped); prism radius at least bridge_radius_fraction.
+  double max_bridge_gap_fraction = 0.01;
+  double bridge_radius_fraction = 0.003;
+  // Alpha wrapping: carving-ball size and offset as fractions 1/ratio of the bounding-box diagonal.
+  // diag/60 keeps fingers and ears of a 5k-triangle character and runs in about a second here.
+  double wrap_alpha_ratio = 60.0;
+  double wrap_offset_ratio = 1500.0;
+  // When the wrap leaves several shells, it is retried with alpha multiplied by this, at most
+  // wrap_retries times, so that narrow gaps between parts get bridged.
+  double wrap_alpha_growth = 1.6;
+  int wrap_retries = 3;
+  // Isotropic remeshing of the wrap to about this many faces (0: the input's face count, at least
+  // 5000); negative disables remeshing.
+  int remesh_target_faces = 0;
+  int remesh_iterations = 3;
+};
+
+struct WatertightReport {
+  bool already_watertight = false;  // the input passed through unchanged (or only flipped)
+  std::vector<std::string> steps;   // what was done, in order, one short sentence each
+  // The input after welding.
+  int vertices_before = 0, faces_before = 0;
+  int components_before = 0, boundary_edges_before = 0, nonmanifold_edges_before = 0;
+  int nonmanifold_vertices_before = 0, inconsistent_edges_before = 0;
+  int self_intersections_before = 0;  // intersecting face pairs
+  double volume_before = 0.0;         // signed; meaningful only for closed inputs
+  // What was done.
+  int components_removed = 0;
+  double area_removed_fraction = 0.0;
+  int holes_filled = 0;
+  int holes_unfilled = 0;
+  bool orientation_fixed = false;
+  bool union_used = false;
+  int union_operands = 0;
+  int bridges = 0;  // prisms added to join parts that stayed apart
+  bool wrap_used = false;
+  double wrap_alpha = 0.0, wrap_offset = 0.0;  // model units
+  bool remeshed = false;
+  std::string fallback_reason;  // why the light repair was abandoned for the wrap; empty otherwise
+  bool uv_transferred = false;  // UVs were re-derived by closest point (false: kept, or none)
+  // The result.
+  int vertices_after = 0, faces_after = 0;
+  int genus_after = -1;
+  double volume_after = 0.0;
+  double max_weight_transfer_distance = 0.0;  // largest vertex-to-source distance, model units
+  double seconds = 0.0;
+
+  // One line, e.g. "filled 7 holes, united 9 parts: 3520 -> 3911 faces, 1 component, 0.21 s".
+  std::string summary() const;
+};
+
+// Repairs m in place (mesh, weights and per-vertex/per-corner attributes; skeleton, clips and
+// materials untouched). Errors: an empty or invalid mesh, a surface without area or volume, or a
+// repair that could not produce a valid solid (m is then left unchanged).
+Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions& opts = {});
+
+// True when (V, F) is one closed, manifold, consistently oriented component without
+// self-intersections and with positive volume; otherwise `why` names the first defect.
+bool is_watertight_solid(const MatrixX3d& V, const MatrixX3i& F, std::string* why = nullptr);
+
+// ---- The steps, usable alone. CGAL does the geometry, each in its own *_cgal.cpp file. ----
+
+struct HoleFilling {
+  int holes_filled = 0;
+  int holes_unfilled = 0;   // boundary cycles CGAL could not close
+  int split_vertices = 0;   // vertices duplicated to make the soup a manifold surface
+};
+// Makes the soup (V #V by 3, F #F by 3) an oriented surface (duplicating vertices at non-manifold
+// spots), then closes every boundary cycle with a patch, refined and faired when `fair`.
+// V_out holds the referenced input vertices (duplicated where split) and then the patch vertices.
+// (close_holes_cgal.cpp)
+HoleFilling fill_holes(const MatrixX3d& V, const MatrixX3i& F, bool fair, MatrixX3d& V_out, MatrixX3i& F_out);
+
+// Boolean union of closed, outward-oriented solids that do not intersect themselves (they may
+// intersect each other), by corefinement with exact constructions. On failure returns false,
+// with the reason in *why, and leaves V_out/F_out empty. (solid_union_cgal.cpp)
+struct Solid {
+  MatrixX3d V;  // #V by 3
+  MatrixX3i F;  // #F by 3
+};
+bool union_of_solids(const std::vector<Solid>& solids, MatrixX3d& V_out, MatrixX3i& F_out, std::string* why);
+
+// Union of all the parts of one closed surface, each part possibly intersecting itself: CGAL's
+// (experimental) autorefinement, which splits faces along every intersection and removes the
+// patches inside the volume. Shells nested inside others without touching them remain. On failure
+// returns false with the reason in *why. (solid_union_cgal.cpp)
+bool self_union(const MatrixX3d& V, const MatrixX3i& F, MatrixX3d& V_out, MatrixX3i& F_out, std::string* why);
+
+// CGAL::alpha_wrap_3 of a triangle soup: a closed, 2-manifold, outward surface without
+// self-intersections enclosing the input at distance `offset`, not entering gaps narrower than
+// `alpha`. (alpha_wrap_cgal.cpp)
+void alpha_wrap(const MatrixX3d& V, const MatrixX3i& F, double alpha, double offset, MatrixX3d& V_out,
+                MatrixX3i& F_out);
+// Isotropic remeshing of a closed mesh towards edges of length `target_edge`. (alpha_wrap_cgal.cpp)
+void remesh_isotropic(MatrixX3d& V, MatrixX3i& F, double target_edge, int iterations);
+
+}  // namespace chimera

@@ -1,0 +1,353 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "chimera/ingest/transfer_weights.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+namespace chimera {
+
+namespace {
+
+constexpr int kLeafSize = 4;
+
+// Closest point of triangle (a, b, c) to p as barycentric coordinates (Ericson, Real-Time
+// Collision Detection, 5.1.5): Voronoi regions of vertices, then edges, then the face.
+Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) return {1, 0, 0};  // degenerate triangle: its first corner
+  const double v = vb / denom, w = vc / denom;
+  return {1 - v - w, v, w};
+}
+
+// Barycentric coordinates of p projected onto the plane of (a, b, c), unclamped: they may be
+// negative, which extrapolates attributes linearly beyond the triangle.
+Eigen::Vector3d plane_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  const Eigen::Vector3d& c) {
+  const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
+  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+  const double denom = d00 * d11 - d01 * d01;
+  if (!(std::abs(denom) > 0)) return closest_barycentric(p, a, b, c);
+  const double v = (d11 * d20 - d01 * d21) / denom, w = (d00 * d21 - d01 * d20) / denom;
+  return {1 - v - w, v, w};
+}
+
+double box_squared_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).squaredNorm();
+}
+
+struct UnionFind {
+  std::vector<int> p;
+  explicit UnionFind(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int find(int x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+  }
+  void unite(int a, int b) { p[find(a)] = find(b); }
+};
+
+// Faces joined across every edge whose two corners index the same attribute entries on both
+// sides: the UV islands of FTC, or the smoothing groups of FN. Returns #F chart ids.
+std::vector<int> attribute_charts(const MatrixX3i& F, const MatrixX3i& FA) {
+  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;  // edge -> (face, corner)
+  auto key = [](int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) edges[key(F(f, k), F(f, (k + 1) % 3))].emplace_back(f, k);
+  UnionFind uf(static_cast<int>(F.rows()));
+  // The attribute index a face uses at vertex v.
+  auto attr_at = [&](int f, int v) {
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) == v) return FA(f, k);
+    return -1;
+  };
+  for (const auto& [k, uses] : edges) {
+    if (uses.size() != 2) continue;
+    const auto [f, c] = uses[0];
+    const auto [g, d] = uses[1];
+    (void)d;
+    const int a = F(f, c), b = F(f, (c + 1) % 3);
+    if (attr_at(f, a) == attr_at(g, a) && attr_at(f, b) == attr_at(g, b)) uf.unite(f, g);
+  }
+  std::vector<int> chart(F.rows());
+  for (int f = 0; f < F.rows(); ++f) chart[f] = uf.find(f);
+  return chart;
+}
+
+// Interpolates a corner-attribute table (values A, corner indices FA) of the source onto dst's
+// corners, chart-consistently (see transfer_surface_attributes). Returns per-corner values of
+// dst (3 #F rows, corner k of face f at 3f+k) that the caller deduplicates.
+template <int Cols>
+Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor> interpolate_corners(
+    const Mesh& src, const Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor>& A, const MatrixX3i& FA,
+    const std::vector<ClosestPointIndex::Hit>& centroid_hits, const std::vector<ClosestPointIndex::Hit>& vertex_hits,
+    const Mesh& dst) {
+  const std::vector<int> chart = attribute_charts(src.F, FA);
+  Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor> out(3 * dst.F.rows(), Cols);
+  for (int f = 0; f < dst.F.rows(); ++f) {
+    const int s = centroid_hits[f].face;
+    for (int k = 0; k < 3; ++k) {
+      const int v = dst.F(f, k);
+      const auto& h = vertex_hits[v];
+      int face = h.face;
+      Eigen::Vector3d b = h.barycentric;
+      if (chart[face] != chart[s]) {
+        face = s;
+        b = plane_barycentric(dst.V.row(v).transpose(), src.V.row(src.F(s, 0)).transpose(),
+                              src.V.row(src.F(s, 1)).transpose(), src.V.row(src.F(s, 2)).transpose());
+      }
+      out.row(3 * f + k) = b[0] * A.row(FA(face, 0)) + b[1] * A.row(FA(face, 1)) + b[2] * A.row(FA(face, 2));
+    }
+  }
+  return out;
+}
+
+// Merges identical rows of per-corner values into a table plus #F by 3 indices.
+template <class M>
+void deduplicate_corners(const M& corners, M& values, MatrixX3i& index) {
+  std::map<std::vector<double>, int> seen;
+  std::vector<int> first;
+  index.resize(corners.rows() / 3, 3);
+  for (int i = 0; i < corners.rows(); ++i) {
+    std::vector<double> key(corners.cols());
+    for (int c = 0; c < corners.cols(); ++c) key[c] = corners(i, c);
+    auto [it, inserted] = seen.emplace(std::move(key), static_cast<int>(first.size()));
+    if (inserted) first.push_back(i);
+    index(i / 3, i % 3) = it->second;
+  }
+  values.resize(first.size(), corners.cols());
+  for (size_t i = 0; i < first.size(); ++i) values.row(i) = corners.row(first[i]);
+}
+
+}  // namespace
+
+ClosestPointIndex::ClosestPointIndex(const MatrixX3d& V, const MatrixX3i& F) : V_(V), F_(F) {
+  order_.resize(F_.rows());
+  std::iota(order_.begin(), order_.end(), 0);
+  if (F_.rows() > 0) {
+    nodes_.reserve(2 * F_.rows() / kLeafSize + 2);
+    build(0, static_cast<int>(F_.rows()));
+  }
+}
+
+int ClosestPointIndex::build(int begin, int end) {
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  Eigen::Vector3d clo = lo, chi = hi;  // bounds of the face centroids, to choose the split axis
+  for (int i = begin; i < end; ++i) {
+    const int f = order_[i];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = V_.row(F_(f, k));
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      c += p / 3.0;
+    }
+    clo = clo.cwiseMin(c);
+    chi = chi.cwiseMax(c);
+  }
+  nodes_[id].lo = lo;
+  nodes_[id].hi = hi;
+  if (end - begin <= kLeafSize) {
+    nodes_[id].begin = begin;
+    nodes_[id].end = end;
+    return id;
+  }
+  int axis = 0;
+  (chi - clo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  auto centroid = [&](int f) { return V_(F_(f, 0), axis) + V_(F_(f, 1), axis) + V_(F_(f, 2), axis); };
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int a, int b) { return centroid(a) < centroid(b); });
+  const int left = build(begin, mid);
+  const int right = build(mid, end);
+  nodes_[id].left = left;
+  nodes_[id].right = right;
+  return id;
+}
+
+ClosestPointIndex::Hit ClosestPointIndex::closest(const Eigen::Vector3d& p) const {
+  Hit best;
+  best.squared_distance = std::numeric_limits<double>::infinity();
+  if (nodes_.empty()) return best;
+  // Depth-first, nearer child first, pruning boxes farther than the best hit so far.
+  std::vector<int> stack{0};
+  stack.reserve(64);
+  while (!stack.empty()) {
+    const Node& n = nodes_[stack.back()];
+    stack.pop_back();
+    if (box_squared_distance(p, n.lo, n.hi) >= best.squared_distance) continue;
+    if (n.left < 0) {
+      for (int i = n.begin; i < n.end; ++i) {
+        const int f = order_[i];
+        const Eigen::Vector3d a = V_.row(F_(f, 0)), b = V_.row(F_(f, 1)), c = V_.row(F_(f, 2));
+        const Eigen::Vector3d bc = closest_barycentric(p, a, b, c);
+        const Eigen::Vector3d q = bc[0] * a + bc[1] * b + bc[2] * c;
+        const double d = (q - p).squaredNorm();
+        if (d < best.squared_distance) best = Hit{f, q, bc, d};
+      }
+      continue;
+    }
+    const double dl = box_squared_distance(p, nodes_[n.left].lo, nodes_[n.left].hi);
+    const double dr = box_squared_distance(p, nodes_[n.right].lo, nodes_[n.right].hi);
+    if (dl < dr) {
+      stack.push_back(n.right);
+      stack.push_back(n.left);
+    } else {
+      stack.push_back(n.left);
+      stack.push_back(n.right);
+    }
+  }
+  return best;
+}
+
+SkinWeights transfer_weights(const MatrixX3d& V_src, const MatrixX3i& F_src, const SkinWeights& W_src,
+                             const MatrixX3d& V_dst, const TransferOptions& opts) {
+  const ClosestPointIndex index(V_src, F_src);
+  return transfer_weights(index, F_src, W_src, V_src, V_dst, opts);
+}
+
+SkinWeights transfer_weights(const ClosestPointIndex& index, const MatrixX3i& F_src, const SkinWeights& W_src,
+                             const MatrixX3d& V_src, const MatrixX3d& V_dst, const TransferOptions& opts) {
+  const int nj = static_cast<int>(W_src.cols());
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<int> unweighted;
+  std::unordered_map<int, double> row;
+  for (int v = 0; v < V_dst.rows(); ++v) {
+    const auto h = index.closest(V_dst.row(v).transpose());
+    row.clear();
+    if (h.face >= 0)
+      for (int k = 0; k < 3; ++k) {
+        if (h.barycentric[k] <= 0) continue;
+        for (SkinWeights::InnerIterator it(W_src, F_src(h.face, k)); it; ++it)
+          if (it.value() > 0) row[static_cast<int>(it.col())] += h.barycentric[k] * it.value();
+      }
+    double sum = 0;
+    for (const auto& [j, w] : row) sum += w;
+    double kept = 0;
+    for (const auto& [j, w] : row)
+      if (w > opts.prune_below * sum) kept += w;
+    if (!(kept > 0)) {
+      unweighted.push_back(v);
+      continue;
+    }
+    for (const auto& [j, w] : row)
+      if (w > opts.prune_below * sum) trip.emplace_back(v, j, w / kept);
+  }
+  // Rare: the closest triangle's corners have no weights. Take the nearest weighted vertex.
+  if (!unweighted.empty()) {
+    std::vector<int> weighted;
+    for (int s = 0; s < W_src.outerSize(); ++s) {
+      double sum = 0;
+      for (SkinWeights::InnerIterator it(W_src, s); it; ++it) sum += std::max(0.0, it.value());
+      if (sum > 0) weighted.push_back(s);
+    }
+    for (int v : unweighted) {
+      int best = -1;
+      double bd = std::numeric_limits<double>::infinity();
+      for (int s : weighted) {
+        const double d = (V_src.row(s) - V_dst.row(v)).squaredNorm();
+        if (d < bd) bd = d, best = s;
+      }
+      if (best < 0) continue;  // the source has no weights at all: the row stays empty
+      double sum = 0;
+      for (SkinWeights::InnerIterator it(W_src, best); it; ++it) sum += std::max(0.0, it.value());
+      for (SkinWeights::InnerIterator it(W_src, best); it; ++it)
+        if (it.value() > 0) trip.emplace_back(v, static_cast<int>(it.col()), it.value() / sum);
+    }
+  }
+  SkinWeights out(V_dst.rows(), nj);
+  out.setFromTriplets(trip.begin(), trip.end());
+  out.makeCompressed();
+  return out;
+}
+
+void transfer_surface_attributes(const Mesh& src, const ClosestPointIndex& src_index, Mesh& dst) {
+  dst.TC.resize(0, 2);
+  dst.FTC.resize(0, 3);
+  dst.N.resize(0, 3);
+  dst.FN.resize(0, 3);
+  dst.C.resize(0, 4);
+  dst.FM.resize(0);
+  if (dst.F.rows() == 0 || src_index.num_faces() == 0) return;
+
+  std::vector<ClosestPointIndex::Hit> centroid_hits(dst.F.rows()), vertex_hits(dst.V.rows());
+  for (int f = 0; f < dst.F.rows(); ++f) {
+    const Eigen::Vector3d c =
+        (dst.V.row(dst.F(f, 0)) + dst.V.row(dst.F(f, 1)) + dst.V.row(dst.F(f, 2))).transpose() / 3.0;
+    centroid_hits[f] = src_index.closest(c);
+  }
+  for (int v = 0; v < dst.V.rows(); ++v) vertex_hits[v] = src_index.closest(dst.V.row(v).transpose());
+
+  if (src.has_uv()) {
+    const MatrixX2d corners = interpolate_corners<2>(src, src.TC, src.FTC, centroid_hits, vertex_hits, dst);
+    deduplicate_corners(corners, dst.TC, dst.FTC);
+  }
+  if (src.has_normals()) {
+    MatrixX3d corners = interpolate_corners<3>(src, src.N, src.FN, centroid_hits, vertex_hits, dst);
+    const MatrixX3d fn = [&] {
+      MatrixX3d n(dst.F.rows(), 3);
+      for (int f = 0; f < dst.F.rows(); ++f) {
+        const Eigen::Vector3d a = dst.V.row(dst.F(f, 0)), b = dst.V.row(dst.F(f, 1)), c = dst.V.row(dst.F(f, 2));
+        n.row(f) = (b - a).cross(c - a).normalized().transpose();
+      }
+      return n;
+    }();
+    for (int i = 0; i < corners.rows(); ++i) {
+      const double len = corners.row(i).norm();
+      // Interpolating opposite normals can cancel out; the face's own normal is the safe fallback.
+      if (len > 1e-8 && std::isfinite(len))
+        corners.row(i) /= len;
+      else
+        corners.row(i) = fn.row(i / 3).allFinite() ? Eigen::RowVector3d(fn.row(i / 3)) : Eigen::RowVector3d(0, 1, 0);
+    }
+    deduplicate_corners(corners, dst.N, dst.FN);
+  }
+  if (src.C.rows() == src.V.rows() && src.C.rows() > 0) {
+    dst.C.resize(dst.V.rows(), 4);
+    for (int v = 0; v < dst.V.rows(); ++v) {
+      const auto& h = vertex_hits[v];
+      dst.C.row(v) = h.barycentric[0] * src.C.row(src.F(h.face, 0)) + h.barycentric[1] * src.C.row(src.F(h.face, 1)) +
+                     h.barycentric[2] * src.C.row(src.F(h.face, 2));
+    }
+  }
+  if (src.FM.size() == src.F.rows() && src.FM.size() > 0) {
+    dst.FM.resize(dst.F.rows());
+    for (int f = 0; f < dst.F.rows(); ++f) dst.FM[f] = src.FM[centroid_hits[f].face];
+  }
+}
+
+}  // namespace chimera

@@ -1,0 +1,240 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "chimera/rig/bone_heat.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <limits>
+#include <optional>
+
+namespace chimera {
+
+namespace {
+
+// guard() around a function that already returns a Result nests it; flatten.
+template <class T>
+Result<T> unwrap(Result<Result<T>>&& r) {
+  if (!r.ok()) return r.error();
+  return std::move(r.value());
+}
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Baran-Popovic sec. 4: H_ii = c / d(i)^2, d(i) the distance to the nearest visible bone.
+double heat_diagonal(double distance, double c) { return c / (distance * distance); }
+
+// Baran-Popovic sec. 4: p^j_i = 1/k if bone j is one of the k nearest visible bones of vertex i, else 0;
+// summed over the bones of one joint.
+double joint_heat_source(const NearestVisibleBones& nb, const std::vector<BoneSegment>& bones, int entry, int joint) {
+  const int begin = nb.offsets[entry], end = nb.offsets[entry + 1];
+  int mine = 0;
+  for (int k = begin; k < end; ++k) mine += bones[nb.bones[k]].joint == joint;
+  return end > begin ? static_cast<double>(mine) / (end - begin) : 0.0;
+}
+
+std::string check_inputs(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s) {
+  if (V.rows() == 0 || F.rows() == 0) return "the mesh has no faces";
+  if (!V.allFinite()) return "the mesh has a non-finite vertex position";
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows()) return "face " + std::to_string(f) + " has a vertex index out of range";
+  if (s.empty()) return "the skeleton has no joints";
+  if (const std::string e = validate_skeleton(s); !e.empty()) return e;
+  return "";
+}
+
+// The heat solve on `region` (ascending, unique vertex indices) for `joints`, with `current` as the
+// Dirichlet boundary outside the region.
+// `current` is null for a full solve.
+Result<SkinWeights> solve_heat(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s, const SkinWeights* current,
+                               const std::vector<int>& region, const std::vector<int>& joints,
+                               const BoneHeatOptions& opts, BoneHeatStats* stats, const RayOccluder* shared_occ) {
+  const auto t_start = Clock::now();
+  BoneHeatStats st;
+  const int nv = static_cast<int>(V.rows()), nj = s.size();
+  const int n = static_cast<int>(region.size());
+  const bool everything = n == nv;
+
+  std::vector<int> local(nv, -1);
+  for (int i = 0; i < n; ++i) local[region[i]] = i;
+
+  // Visibility: which bones each region vertex sees, hence H and p.
+  auto t0 = Clock::now();
+  std::optional<RayOccluder> own_occ;
+  if (!shared_occ) {
+    auto built = RayOccluder::build(V, F);
+    if (!built) return built.error();
+    own_occ.emplace(std::move(built.value()));
+  }
+  const RayOccluder& occ = shared_occ ? *shared_occ : *own_occ;
+  const std::vector<BoneSegment> bones = heat_bone_segments(s, occ, opts);
+  const NearestVisibleBones nb = nearest_visible_bones(occ, V, bones, region, opts.visibility);
+  st.rays = nb.rays;
+  st.fallback_vertices = nb.fallback_count();
+  st.visibility_ms = ms_since(t0);
+
+  // Only faces touching the region contribute to its rows of L and M.
+  t0 = Clock::now();
+  std::vector<int> faces;
+  if (!everything) {
+    for (int f = 0; f < F.rows(); ++f)
+      if (local[F(f, 0)] >= 0 || local[F(f, 1)] >= 0 || local[F(f, 2)] >= 0) faces.push_back(f);
+  }
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(V, F, faces);
+  Eigen::VectorXd mass = mass_diagonal(V, F, opts.mass, faces);
+  double mass_sum = 0;
+  int mass_count = 0;
+  for (int v : region)
+    if (mass(v) > 0) mass_sum += mass(v), ++mass_count;
+  // A vertex without area (isolated, or only degenerate faces) would make the system singular;
+  // with a typical mass it simply takes its heat source p as its weight.
+  const double fallback_mass = mass_count > 0 ? mass_sum / mass_count : 1.0;
+  const double min_d = std::max(opts.min_distance * occ.scale(), std::numeric_limits<double>::min());
+
+  Eigen::VectorXd mh(n);  // diagonal of M H on the region
+  for (int i = 0; i < n; ++i) {
+    const double m = mass(region[i]) > 0 ? mass(region[i]) : fallback_mass;
+    mh(i) = m * heat_diagonal(std::max(nb.distance(i), min_d), opts.heat_constant);
+  }
+
+  // Baran-Popovic eq. "-Delta w + H w = H p", times M: (-L + M H) w = M H p on the region rows.
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(L.nonZeros());
+  for (int i = 0; i < n; ++i) {
+    trip.emplace_back(i, i, mh(i));
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it) {
+      const int k = local[it.row()];
+      if (k >= 0) trip.emplace_back(k, i, -it.value());
+    }
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return internal_error("", "bone heat: the heat system could not be factored");
+  st.factorization_ms = ms_since(t0);
+
+  // Boundary vertices: the region's neighbours outside it, whose current weights are fixed.
+  t0 = Clock::now();
+  std::vector<char> solve_joint(nj, 0);
+  for (int j : joints) solve_joint[j] = 1;
+  std::vector<Eigen::VectorXd> solution(nj);
+  std::vector<char> solved(nj, 0);
+  tbb::parallel_for(0, static_cast<int>(joints.size()), [&](int q) {
+    const int j = joints[q];
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+      if (const double p = joint_heat_source(nb, bones, i, j); p > 0) b(i) = mh(i) * p;
+      if (everything) continue;
+      for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it)
+        if (local[it.row()] < 0) b(i) += it.value() * current->coeff(it.row(), j);
+    }
+    if (b.isZero(0.0)) return;  // a joint with no heat source and no boundary heat stays at zero
+    solution[j] = ldlt.solve(b);
+    solved[j] = 1;
+  });
+  for (int j : joints)
+    if (solved[j]) {
+      ++st.solves;
+      if (!solution[j].allFinite()) return internal_error("", "bone heat: the solve produced non-finite weights");
+    }
+
+  // Assemble: unchanged rows outside, new or kept weights pruned and normalized inside.
+  std::vector<Eigen::Triplet<double>> wt;
+  wt.reserve(static_cast<size_t>(current ? current->nonZeros() : 0) + static_cast<size_t>(n) * 4);
+  std::vector<std::pair<int, double>> row;
+  for (int v = 0; v < nv; ++v) {
+    const int i = local[v];
+    if (i < 0) {
+      for (SkinWeights::InnerIterator it(*current, v); it; ++it) wt.emplace_back(v, static_cast<int>(it.col()), it.value());
+      continue;
+    }
+    row.clear();
+    if (current)
+      for (SkinWeights::InnerIterator it(*current, v); it; ++it)
+        if (!solve_joint[it.col()]) row.emplace_back(static_cast<int>(it.col()), it.value());
+    for (int j : joints)
+      if (solved[j]) row.emplace_back(j, solution[j](i));
+    double top = 0;
+    int top_joint = -1;
+    for (const auto& [j, w] : row)
+      if (w > top) top = w, top_joint = j;
+    double sum = 0;
+    for (const auto& [j, w] : row)
+      if (w >= opts.prune_threshold || j == top_joint) sum += w;
+    if (top_joint < 0) {
+      // Round-off can only get here on a broken mesh; the nearest visible bones still give a weight.
+      for (int k = nb.offsets[i]; k < nb.offsets[i + 1]; ++k)
+        wt.emplace_back(v, bones[nb.bones[k]].joint, 1.0 / (nb.offsets[i + 1] - nb.offsets[i]));
+      continue;
+    }
+    for (const auto& [j, w] : row)
+      if (w >= opts.prune_threshold || j == top_joint) wt.emplace_back(v, j, w / sum);
+  }
+  SkinWeights W(nv, nj);
+  W.setFromTriplets(wt.begin(), wt.end());
+  W.makeCompressed();
+  st.solve_ms = ms_since(t0);
+  st.unknowns = n;
+  st.max_influences = max_influences(W);
+  st.total_ms = ms_since(t_start);
+  if (stats) *stats = st;
+  return W;
+}
+
+}  // namespace
+
+std::vector<BoneSegment> heat_bone_segments(const Skeleton& s, const RayOccluder& occ, const BoneHeatOptions& opts) {
+  std::vector<BoneSegment> bones = bone_segments(s, bind_joint_positions(s), opts.bones);
+  const double skip = opts.visibility.ray_offset * occ.scale();
+  for (BoneSegment& b : bones) {
+    if (b.child >= 0) continue;
+    const Eigen::Vector3d d = b.b - b.a;
+    const double len = d.norm();
+    if (!(len > 0)) continue;
+    const double hit = occ.first_hit(b.a, d / len, skip, len);
+    if (hit <= len) b.b = b.a + d / len * (opts.leaf_clearance * hit);
+  }
+  return bones;
+}
+
+Result<SkinWeights> bone_heat(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s, const BoneHeatOptions& opts,
+                              BoneHeatStats* stats, const RayOccluder* occ) {
+  if (const std::string e = check_inputs(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
+  return unwrap(guard("", [&]() -> Result<SkinWeights> {
+    std::vector<int> all(V.rows()), joints(s.size());
+    std::iota(all.begin(), all.end(), 0);
+    std::iota(joints.begin(), joints.end(), 0);
+    return solve_heat(V, F, s, nullptr, all, joints, opts, stats, occ);
+  }));
+}
+
+Result<SkinWeights> bone_heat_local(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s,
+                                    const SkinWeights& current, const std::vector<int>& region,
+                                    const std::vector<int>& joints, const BoneHeatOptions& opts,
+                                    BoneHeatStats* stats, const RayOccluder* occ) {
+  if (const std::string e = check_inputs(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
+  if (current.rows() != V.rows() || current.cols() != s.size())
+    return bad_input("", "bone heat: the current weights are " + std::to_string(current.rows()) + " by " +
+                             std::to_string(current.cols()) + ", not #V by #J");
+  std::vector<int> reg = region, jts = joints;
+  std::sort(reg.begin(), reg.end());
+  reg.erase(std::unique(reg.begin(), reg.end()), reg.end());
+  std::sort(jts.begin(), jts.end());
+  jts.erase(std::unique(jts.begin(), jts.end()), jts.end());
+  if (!reg.empty() && (reg.front() < 0 || reg.back() >= V.rows())) return bad_input("", "bone heat: a region vertex is out of range");
+  if (!jts.empty() && (jts.front() < 0 || jts.back() >= s.size())) return bad_input("", "bone heat: a dirty joint is out of range");
+  if (reg.empty()) {
+    if (stats) *stats = BoneHeatStats{};
+    return current;
+  }
+  return unwrap(guard("", [&]() -> Result<SkinWeights> { return solve_heat(V, F, s, &current, reg, jts, opts, stats, occ); }));
+}
+
+}  // namespace chimera

@@ -1,0 +1,717 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "chimera/rig/embed_skeleton.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <stdexcept>
+
+#include "chimera/core/geometry.hpp"
+
+namespace chimera {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using Vec3 = Eigen::Vector3d;
+
+// ---------------------------------------------------------------------------------------------
+// Medial graph construction.
+
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// Walks from end node `e` to the first node of degree != 2 among the live nodes; returns the
+// branch nodes (end first, junction excluded) and its length, or an empty list for a path
+// component (no junction).
+std::pair<std::vector<int>, int> end_branch(const MedialGraph& g, const std::vector<bool>& dead,
+                                            int e, double& length) {
+  std::vector<int> nodes{e};
+  length = 0.0;
+  int prev = -1, cur = e;
+  auto live_degree = [&](int i) {
+    int d = 0;
+    for (int n : g.adj[i]) d += dead[n] ? 0 : 1;
+    return d;
+  };
+  for (;;) {
+    int next = -1;
+    for (int n : g.adj[cur])
+      if (!dead[n] && n != prev) { next = n; break; }
+    if (next < 0) return {{}, -1};
+    length += (g.P.row(next) - g.P.row(cur)).norm();
+    if (live_degree(next) != 2) {
+      if (live_degree(next) == 1) return {{}, -1};  // the whole component is a path
+      return {nodes, next};
+    }
+    nodes.push_back(next);
+    prev = cur;
+    cur = next;
+    if (nodes.size() > g.adj.size()) return {{}, -1};  // a cycle: no end branch
+  }
+}
+
+}  // namespace
+
+MedialGraph medial_graph(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
+                         const MedialGraphOptions& opts) {
+  MedialGraph g;
+  const Box box = bounding_box(V);
+  g.height = std::max(box.size().y(), 1e-12);
+  const int n0 = cs.num_nodes();
+
+  // Radius: mean distance to the surface points that contracted onto the node, i.e. the size of
+  // the cross-section the node stands for.
+  std::vector<double> rad(n0, -1.0);
+  for (int i = 0; i < n0; ++i) {
+    if (i >= static_cast<int>(cs.vertices.size()) || cs.vertices[i].empty()) continue;
+    double s = 0.0;
+    for (int v : cs.vertices[i])
+      if (v >= 0 && v < cs.surface.rows()) s += (cs.surface.row(v) - cs.P.row(i)).norm();
+    rad[i] = s / static_cast<double>(cs.vertices[i].size());
+  }
+
+  // Unique undirected edges without loops.
+  std::vector<std::pair<int, int>> edges;
+  for (int e = 0; e < cs.E.rows(); ++e) {
+    int a = cs.E(e, 0), b = cs.E(e, 1);
+    if (a == b || a < 0 || b < 0 || a >= n0 || b >= n0) continue;
+    edges.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+
+  std::vector<std::vector<int>> adj0(n0);
+  for (auto [a, b] : edges) adj0[a].push_back(b), adj0[b].push_back(a);
+  // Nodes without their own surface points (rare) borrow their neighbours' radius.
+  for (int pass = 0; pass < 3; ++pass)
+    for (int i = 0; i < n0; ++i)
+      if (rad[i] < 0) {
+        double s = 0;
+        int k = 0;
+        for (int n : adj0[i])
+          if (rad[n] >= 0) s += rad[n], ++k;
+        if (k) rad[i] = s / k;
+      }
+  for (double& r : rad)
+    if (r < 0) r = 0.01 * g.height;
+
+  // Subdivide long edges so that every joint can find a candidate near where it belongs.
+  std::vector<Vec3> pts;
+  std::vector<double> radii;
+  for (int i = 0; i < n0; ++i) pts.push_back(cs.P.row(i).transpose()), radii.push_back(rad[i]);
+  std::vector<std::pair<int, int>> sub_edges;
+  const double max_edge = std::max(opts.max_edge * g.height, 1e-12);
+  for (auto [a, b] : edges) {
+    const double len = (cs.P.row(a) - cs.P.row(b)).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(len / max_edge)));
+    int prev = a;
+    for (int k = 1; k < pieces; ++k) {
+      const double t = static_cast<double>(k) / pieces;
+      pts.push_back((1 - t) * cs.P.row(a).transpose() + t * cs.P.row(b).transpose());
+      radii.push_back((1 - t) * rad[a] + t * rad[b]);
+      const int id = static_cast<int>(pts.size()) - 1;
+      sub_edges.emplace_back(prev, id);
+      prev = id;
+    }
+    sub_edges.emplace_back(prev, b);
+  }
+  const int n = static_cast<int>(pts.size());
+  g.P.resize(n, 3);
+  g.radius.resize(n);
+  for (int i = 0; i < n; ++i) g.P.row(i) = pts[i].transpose(), g.radius[i] = radii[i];
+  g.adj.assign(n, {});
+  for (auto [a, b] : sub_edges) g.adj[a].push_back(b), g.adj[b].push_back(a);
+
+  // Prune short end branches (bumps, fingers, ears, toes), a few rounds so that a fork of two
+  // stubs disappears whole; never the branches of a graph that is a single path.
+  g.pruned.assign(n, false);
+  for (int round = 0; round < 3; ++round) {
+    std::vector<int> kill;
+    for (int i = 0; i < n; ++i) {
+      if (g.pruned[i]) continue;
+      int d = 0;
+      for (int m : g.adj[i]) d += g.pruned[m] ? 0 : 1;
+      if (d != 1) continue;
+      double len = 0;
+      auto [nodes, junction] = end_branch(g, g.pruned, i, len);
+      if (nodes.empty() || junction < 0) continue;
+      const double limit = std::max(opts.min_branch * g.height, opts.min_branch_radius * g.radius[junction]);
+      if (len < limit) kill.insert(kill.end(), nodes.begin(), nodes.end());
+    }
+    if (kill.empty()) break;
+    for (int k : kill) g.pruned[k] = true;
+  }
+  return g;
+}
+
+double winding_number(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
+  // Van Oosterom and Strackee's solid angle of each triangle seen from p.
+  double total = 0.0;
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 a = V.row(F(f, 0)).transpose() - p;
+    const Vec3 b = V.row(F(f, 1)).transpose() - p;
+    const Vec3 c = V.row(F(f, 2)).transpose() - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double num = a.dot(b.cross(c));
+    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    total += 2.0 * std::atan2(num, den);
+  }
+  return total / (4.0 * M_PI);
+}
+
+namespace {
+
+double point_triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5 (closest point on a triangle).
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ap - ab * (d1 / (d1 - d3))).squaredNorm();
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - ac * (d2 / (d2 - d6))).squaredNorm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (bp - (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))).squaredNorm();
+  const double den = 1.0 / (va + vb + vc);
+  const double v = vb * den, w = vc * den;
+  return (ap - ab * v - ac * w).squaredNorm();
+}
+
+}  // namespace
+
+double distance_to_mesh(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
+  double best = kInf;
+  for (int f = 0; f < F.rows(); ++f)
+    best = std::min(best, point_triangle_distance2(p, V.row(F(f, 0)).transpose(),
+                                                   V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()));
+  return std::sqrt(best);
+}
+
+int EmbedResult::num_inside() const {
+  int k = 0;
+  for (const JointReport& j : joints) k += j.inside ? 1 : 0;
+  return k;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The template's reduced skeleton: root, branch joints and ends; the degree-2 joints between
+// them form the chain of each reduced bone.
+
+struct ReducedBone {
+  int parent = -1;          // reduced joint index of the bone's start
+  int child = -1;           // reduced joint index of the bone's end
+  std::vector<int> chain;   // template joints after the start up to the end, in order
+  double length = 0.0;      // template chain length (height 1)
+  Vec3 direction = Vec3::UnitY();  // unit, start to end
+  double tolerance = 0.5;   // radians
+  bool optional = false;
+};
+
+struct Reduced {
+  std::vector<int> joints;      // template joint of each reduced joint; [0] is the root
+  std::vector<int> bone_to;     // reduced joint -> index of the bone ending there (-1 for the root)
+  std::vector<ReducedBone> bones;
+  std::vector<int> mirror;      // reduced joint -> mirror reduced joint
+};
+
+Reduced reduce_template(const SkeletonTemplate& t) {
+  Reduced r;
+  std::vector<int> to_reduced(t.size(), -1);
+  for (int j = 0; j < t.size(); ++j) {
+    const bool keep = t.joints[j].parent < 0 || t.children(j).size() != 1;
+    if (keep) {
+      to_reduced[j] = static_cast<int>(r.joints.size());
+      r.joints.push_back(j);
+    }
+  }
+  r.bone_to.assign(r.joints.size(), -1);
+  for (int rj = 1; rj < static_cast<int>(r.joints.size()); ++rj) {
+    ReducedBone b;
+    b.child = rj;
+    int j = r.joints[rj];
+    std::vector<int> chain{j};
+    int p = t.joints[j].parent;
+    while (to_reduced[p] < 0) chain.push_back(p), p = t.joints[p].parent;
+    std::reverse(chain.begin(), chain.end());
+    b.parent = to_reduced[p];
+    b.chain = chain;
+    int prev = p;
+    for (int c : chain) {
+      b.length += (t.joints[c].position - t.joints[prev].position).norm();
+      b.optional = b.optional || t.joints[c].optional;
+      prev = c;
+    }
+    const Vec3 d = t.joints[j].position - t.joints[p].position;
+    b.direction = d.normalized();
+    b.tolerance = t.joints[j].tolerance_deg * M_PI / 180.0;
+    r.bone_to[rj] = static_cast<int>(r.bones.size());
+    r.bones.push_back(b);
+  }
+  r.mirror.resize(r.joints.size());
+  for (int rj = 0; rj < static_cast<int>(r.joints.size()); ++rj)
+    r.mirror[rj] = to_reduced[t.joints[r.joints[rj]].mirror];
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The search graph: live (unpruned) medial-graph nodes with all-pairs shortest paths.
+
+struct SearchGraph {
+  std::vector<int> node;              // search index -> medial-graph node
+  std::vector<std::vector<int>> adj;  // in search indices
+  MatrixX3d P;
+  std::vector<double> weight;         // length each node stands for (half its edges)
+  std::vector<float> dist;            // n*n geodesic distances
+  std::vector<int> pred;              // n*n: predecessor of j on the shortest path from i
+  std::vector<double> end_dist;       // geodesic distance to the nearest end (degree 1)
+  std::vector<double> junction_dist;  // ... to the nearest junction (degree >= 3)
+  double ymin = 0.0;
+  int n = 0;
+  double d(int i, int j) const { return dist[static_cast<size_t>(i) * n + j]; }
+  // Nodes of the shortest path from i to j, i first.
+  std::vector<int> path(int i, int j) const {
+    std::vector<int> p;
+    if (!std::isfinite(d(i, j))) return p;
+    for (int k = j; k != i; k = pred[static_cast<size_t>(i) * n + k]) p.push_back(k);
+    p.push_back(i);
+    std::reverse(p.begin(), p.end());
+    return p;
+  }
+};
+
+std::vector<double> dijkstra(const SearchGraph& s, const std::vector<int>& sources, std::vector<int>* pred) {
+  std::vector<double> dist(s.n, kInf);
+  if (pred) pred->assign(s.n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (int src : sources) dist[src] = 0.0, q.emplace(0.0, src);
+  while (!q.empty()) {
+    auto [d, i] = q.top();
+    q.pop();
+    if (d > dist[i]) continue;
+    for (int j : s.adj[i]) {
+      const double nd = d + (s.P.row(i) - s.P.row(j)).norm();
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        if (pred) (*pred)[j] = i;
+        q.emplace(nd, j);
+      }
+    }
+  }
+  return dist;
+}
+
+SearchGraph search_graph(const MedialGraph& g) {
+  SearchGraph s;
+  std::vector<int> to_search(g.num_nodes(), -1);
+  for (int i = 0; i < g.num_nodes(); ++i)
+    if (!g.pruned[i]) to_search[i] = static_cast<int>(s.node.size()), s.node.push_back(i);
+  s.n = static_cast<int>(s.node.size());
+  s.P.resize(s.n, 3);
+  s.adj.assign(s.n, {});
+  for (int k = 0; k < s.n; ++k) {
+    s.P.row(k) = g.P.row(s.node[k]);
+    for (int m : g.adj[s.node[k]])
+      if (to_search[m] >= 0) s.adj[k].push_back(to_search[m]);
+  }
+  s.weight.assign(s.n, 0.0);
+  for (int k = 0; k < s.n; ++k)
+    for (int m : s.adj[k]) s.weight[k] += 0.5 * (s.P.row(k) - s.P.row(m)).norm();
+  s.dist.assign(static_cast<size_t>(s.n) * s.n, kInf);
+  s.pred.assign(static_cast<size_t>(s.n) * s.n, -1);
+  std::vector<int> pred;
+  for (int i = 0; i < s.n; ++i) {
+    const std::vector<double> d = dijkstra(s, {i}, &pred);
+    for (int j = 0; j < s.n; ++j) {
+      s.dist[static_cast<size_t>(i) * s.n + j] = static_cast<float>(d[j]);
+      s.pred[static_cast<size_t>(i) * s.n + j] = pred[j];
+    }
+  }
+  std::vector<int> ends, junctions;
+  for (int k = 0; k < s.n; ++k) {
+    if (s.adj[k].size() <= 1) ends.push_back(k);
+    if (s.adj[k].size() >= 3) junctions.push_back(k);
+  }
+  s.end_dist = ends.empty() ? std::vector<double>(s.n, 0.0) : dijkstra(s, ends, nullptr);
+  s.junction_dist = junctions.empty() ? std::vector<double>(s.n, 0.0) : dijkstra(s, junctions, nullptr);
+  s.ymin = s.n ? s.P.col(1).minCoeff() : 0.0;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Discrete penalties (Pinocchio section 3.2). H is the mesh height: every length is divided by it.
+
+struct Problem {
+  const SkeletonTemplate& t;
+  const Reduced& r;
+  const SearchGraph& s;
+  const EmbedOptions& o;
+  double H;
+  Vec3 box_min, box_size;
+};
+
+// Unary terms of a reduced joint at node c: feet at the bottom, ends at graph ends, branch joints
+// at graph junctions, the correct side of the symmetry plane, and a loose positional prior.
+double unary_penalty(const Problem& p, int rj, int c) {
+  const TemplateJoint& tj = p.t.joints[p.r.joints[rj]];
+  const Vec3 x = p.s.P.row(c).transpose();
+  double e = 0.0;
+  const int nchildren = static_cast<int>(p.t.children(p.r.joints[rj]).size());
+  if (tj.foot) e += p.o.w_foot * (x.y() - p.s.ymin) / p.H;                  // feet at the bottom
+  if (nchildren == 0) e += p.o.w_end * p.s.end_dist[c] / p.H;               // ends at graph ends
+  if (nchildren >= 2) e += p.o.w_junction * p.s.junction_dist[c] / p.H;     // branches at junctions
+  // Sided joints on their own side of x = 0 (+X is left), measured against the local thickness
+  // scale so that a joint on the midline of a narrow body is not punished.
+  if (tj.position.x() != 0.0) {
+    const double side = tj.position.x() > 0 ? 1.0 : -1.0;
+    e += 10.0 * p.o.w_direction * std::pow(std::max(0.0, -side * x.x()) / p.H, 1.0) * 4.0;
+  }
+  // The template stretched over the bounding box; generous free zone, so that it only breaks ties
+  // between otherwise similar embeddings.
+  const Vec3 q = p.box_min + Vec3(0.5 * p.box_size.x() + tj.position.x() * p.H,
+                                  tj.position.y() * p.box_size.y(),
+                                  0.5 * p.box_size.z() + tj.position.z() * p.H);
+  const double dq = std::max(0.0, (x - q).norm() / p.H - 0.15);
+  e += p.o.w_prior * std::min(dq * dq * 10.0, 1.0);
+  return e;
+}
+
+// Bone terms of reduced bone b from node u to node v: length ratio, direction, detour.
+double bone_penalty(const Problem& p, int b, int u, int v) {
+  const ReducedBone& rb = p.r.bones[b];
+  if (u == v) return 1e3;  // zero-length bones
+  const double L = p.s.d(u, v);
+  if (!std::isfinite(L)) return kInf;
+  const Vec3 dv = (p.s.P.row(v) - p.s.P.row(u)).transpose();
+  const double straight = dv.norm();
+  double e = 0.0;
+  const double ratio = L / (rb.length * p.H);
+  e += p.o.w_length * std::pow(std::log(std::max(ratio, 1e-6)), 2);       // bone length
+  if (straight > 1e-12) {
+    const double angle = std::acos(std::clamp(dv.dot(rb.direction) / straight, -1.0, 1.0));
+    e += p.o.w_direction * std::pow(std::max(0.0, angle - rb.tolerance), 2);  // orientation
+  }
+  e += p.o.w_detour * std::max(0.0, L / std::max(straight, 1e-12) - 1.0);      // detour
+  return e;
+}
+
+struct Embedding {
+  std::vector<int> node;     // reduced joint -> search node (-1: dropped optional chain)
+  double cost = kInf;
+};
+
+// Symmetry: a reduced joint and its mirror at mirrored places with equally long bones.
+double symmetry_penalty(const Problem& p, const Embedding& e, int rj) {
+  const int m = p.r.mirror[rj];
+  if (m == rj || e.node[rj] < 0 || e.node[m] < 0) return 0.0;
+  const Vec3 a = p.s.P.row(e.node[rj]).transpose();
+  Vec3 b = p.s.P.row(e.node[m]).transpose();
+  b.x() = -b.x();
+  double pen = ((a - b).norm() / p.H) * 2.0;
+  const int ba = p.r.bone_to[rj], bb = p.r.bone_to[m];
+  if (ba >= 0 && bb >= 0) {
+    const int pa = e.node[p.r.bones[ba].parent], pb = e.node[p.r.bones[bb].parent];
+    if (pa >= 0 && pb >= 0) {
+      const double la = p.s.d(pa, e.node[rj]), lb = p.s.d(pb, e.node[m]);
+      if (la > 0 && lb > 0 && std::isfinite(la) && std::isfinite(lb)) pen += std::pow(std::log(la / lb), 2);
+    }
+  }
+  return 0.5 * p.o.w_symmetry * pen;  // counted from both sides
+}
+
+// Full cost of an embedding, including the terms the tree search cannot see: symmetry and
+// graph paths shared by two bones (except at their common joint).
+double total_cost(const Problem& p, const Embedding& e) {
+  const int nr = static_cast<int>(p.r.joints.size());
+  double c = 0.0;
+  std::vector<int> use(p.s.n, 0);
+  for (int rj = 0; rj < nr; ++rj) {
+    if (e.node[rj] < 0) {
+      c += p.o.optional_cost / 2.0;  // dropped chains pay once per reduced joint
+      continue;
+    }
+    c += unary_penalty(p, rj, e.node[rj]);
+    c += symmetry_penalty(p, e, rj);
+    const int b = p.r.bone_to[rj];
+    if (b < 0) continue;
+    const int u = e.node[p.r.bones[b].parent];
+    c += bone_penalty(p, b, u, e.node[rj]);
+    const std::vector<int> path = p.s.path(u, e.node[rj]);
+    for (size_t k = 1; k < path.size(); ++k) ++use[path[k]];
+  }
+  double shared = 0.0;
+  for (int k = 0; k < p.s.n; ++k)
+    if (use[k] > 1) shared += (use[k] - 1) * p.s.weight[k];
+  return c + p.o.w_shared * shared / p.H;
+}
+
+// Tree dynamic programme over the reduced skeleton with unary and bone terms, then coordinate
+// descent on the full cost (Pinocchio searches with A*; the curve skeleton's graph is small
+// enough for an exact tree search plus a local refinement of the coupled terms).
+Embedding discrete_embedding(const Problem& p) {
+  const int nr = static_cast<int>(p.r.joints.size());
+  const int n = p.s.n;
+  std::vector<std::vector<int>> cand(nr);
+  std::vector<std::vector<double>> unary(nr, std::vector<double>(n));
+  for (int rj = 0; rj < nr; ++rj) {
+    for (int c = 0; c < n; ++c) unary[rj][c] = unary_penalty(p, rj, c);
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    const int k = std::min(n, std::max(8, p.o.candidates));
+    std::partial_sort(order.begin(), order.begin() + k, order.end(),
+                      [&](int a, int b) { return unary[rj][a] < unary[rj][b]; });
+    cand[rj].assign(order.begin(), order.begin() + k);
+  }
+  // Children of each reduced joint, and a post-order.
+  std::vector<std::vector<int>> kids(nr);
+  for (const ReducedBone& b : p.r.bones) kids[b.parent].push_back(b.child);
+  // sub[rj][i]: best cost of the subtree at rj with rj on cand[rj][i]; arg[child][i] its choice.
+  std::vector<std::vector<double>> sub(nr);
+  std::vector<std::vector<int>> arg(nr);
+  for (int rj = nr - 1; rj >= 0; --rj) {  // children have larger indices than their parents
+    sub[rj].assign(cand[rj].size(), 0.0);
+    for (size_t i = 0; i < cand[rj].size(); ++i) sub[rj][i] = unary[rj][cand[rj][i]];
+    for (int k : kids[rj]) {
+      const int b = p.r.bone_to[k];
+      arg[k].assign(cand[rj].size(), -1);
+      for (size_t i = 0; i < cand[rj].size(); ++i) {
+        double best = p.r.bones[b].optional ? p.o.optional_cost : kInf;
+        int besti = -1;
+        for (size_t j = 0; j < cand[k].size(); ++j) {
+          const double c = sub[k][j] + bone_penalty(p, b, cand[rj][i], cand[k][j]);
+          if (c < best) best = c, besti = static_cast<int>(j);
+        }
+        sub[rj][i] += best;
+        arg[k][i] = besti;
+      }
+    }
+  }
+  Embedding e;
+  e.node.assign(nr, -1);
+  const auto root_best = std::min_element(sub[0].begin(), sub[0].end());
+  if (root_best == sub[0].end() || !std::isfinite(*root_best)) return e;
+  std::vector<int> choice(nr, -1);
+  choice[0] = static_cast<int>(root_best - sub[0].begin());
+  for (int rj = 0; rj < nr; ++rj) {
+    if (choice[rj] < 0) continue;
+    e.node[rj] = cand[rj][choice[rj]];
+    for (int k : kids[rj]) choice[k] = arg[k][choice[rj]];
+  }
+  // A dropped optional chain drops its whole subtree.
+  for (int rj = 1; rj < nr; ++rj)
+    if (e.node[p.r.bones[p.r.bone_to[rj]].parent] < 0) e.node[rj] = -1;
+  e.cost = total_cost(p, e);
+
+  // Coordinate descent with the coupled terms.
+  for (int sweep = 0; sweep < p.o.sweeps; ++sweep) {
+    bool changed = false;
+    for (int rj = 0; rj < nr; ++rj) {
+      if (e.node[rj] < 0) continue;
+      for (int c : cand[rj]) {
+        if (c == e.node[rj]) continue;
+        Embedding trial = e;
+        trial.node[rj] = c;
+        const double tc = total_cost(p, trial);
+        if (tc < e.cost - 1e-12) e = trial, e.cost = tc, changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Continuous refinement: the degree-2 joints of each chain slide along the embedded path.
+
+struct Polyline {
+  std::vector<Vec3> pts;
+  std::vector<double> s;  // cumulative arc length
+  Vec3 at(double t) const {
+    if (pts.size() == 1 || t <= 0) return pts.front();
+    if (t >= s.back()) return pts.back();
+    const size_t k = std::upper_bound(s.begin(), s.end(), t) - s.begin();
+    const double a = (t - s[k - 1]) / std::max(s[k] - s[k - 1], 1e-300);
+    return (1 - a) * pts[k - 1] + a * pts[k];
+  }
+};
+
+// Penalty of one template bone (prev -> joint) placed from x0 to x1, with the chain's embedded to
+// template length ratio `scale`: bone length (log ratio) and direction beyond its tolerance.
+double refined_bone_penalty(const TemplateJoint& j, const TemplateJoint& prev, const Vec3& x0,
+                            const Vec3& x1, double scale, const EmbedOptions& o) {
+  const Vec3 tdir = j.position - prev.position;
+  const double tl = tdir.norm() * scale;
+  const Vec3 d = x1 - x0;
+  const double l = d.norm();
+  double e = o.w_length * std::pow(std::log(std::max(l, 1e-9 * tl) / tl), 2);
+  if (l > 1e-12) {
+    const double angle = std::acos(std::clamp(d.dot(tdir) / (l * tdir.norm()), -1.0, 1.0));
+    e += 0.5 * o.w_direction * std::pow(std::max(0.0, angle - j.tolerance_deg * M_PI / 180.0), 2);
+  }
+  return e;
+}
+
+// Chain DP over arc-length samples: joints stay in order along the path (Pinocchio's continuous
+// step optimizes free 3-D positions; restricting them to the medial curve keeps them inside).
+std::vector<Vec3> refine_chain(const SkeletonTemplate& t, const ReducedBone& b, int start_joint,
+                               const Polyline& path, const EmbedOptions& o) {
+  const int m = static_cast<int>(b.chain.size());
+  std::vector<Vec3> out(m);
+  out.back() = path.pts.back();
+  if (m == 1) return out;
+  const double L = path.s.back();
+  const double scale = L / std::max(b.length, 1e-12);
+  const int S = std::max(8, o.samples);
+  std::vector<Vec3> xs(S + 1);
+  for (int k = 0; k <= S; ++k) xs[k] = path.at(L * k / S);
+  // cost[i][k]: best cost of bones up to chain joint i with joint i at sample k.
+  std::vector<std::vector<double>> cost(m, std::vector<double>(S + 1, kInf));
+  std::vector<std::vector<int>> from(m, std::vector<int>(S + 1, -1));
+  const TemplateJoint& j0 = t.joints[start_joint];
+  for (int k = 1; k < S; ++k) cost[0][k] = refined_bone_penalty(t.joints[b.chain[0]], j0, xs[0], xs[k], scale, o);
+  for (int i = 1; i < m; ++i) {
+    const TemplateJoint& ji = t.joints[b.chain[i]];
+    const TemplateJoint& jp = t.joints[b.chain[i - 1]];
+    const int lo = i + 1, hi = (i == m - 1) ? S : S - 1;
+    for (int k = lo; k <= hi; ++k) {
+      if (i == m - 1 && k != S) continue;  // the chain's end is fixed
+      for (int q = i; q < k; ++q) {
+        if (!std::isfinite(cost[i - 1][q])) continue;
+        const double c = cost[i - 1][q] + refined_bone_penalty(ji, jp, xs[q], xs[k], scale, o);
+        if (c < cost[i][k]) cost[i][k] = c, from[i][k] = q;
+      }
+    }
+  }
+  int k = S;
+  for (int i = m - 1; i >= 0; --i) {
+    out[i] = xs[k];
+    k = from[i][k];
+    if (k < 0 && i > 0) {  // no feasible ordering (too few samples): fall back to proportions
+      double acc = 0.0;
+      int prev = start_joint;
+      for (int q = 0; q < m; ++q) {
+        acc += (t.joints[b.chain[q]].position - t.joints[prev].position).norm();
+        out[q] = path.at(L * acc / std::max(b.length, 1e-12));
+        prev = b.chain[q];
+      }
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
+                                   const SkeletonTemplate& t, const EmbedOptions& opts) {
+  if (const std::string why = validate_template(t); !why.empty()) return bad_input("", "bad template: " + why);
+  if (cs.num_nodes() < 2) return bad_input("", "curve skeleton has fewer than 2 nodes");
+  return guard("", [&]() -> EmbedResult {
+    const MedialGraph g = medial_graph(V, F, cs, opts.graph);
+    const SearchGraph s = search_graph(g);
+    const Reduced r = reduce_template(t);
+    int template_ends = 0;
+    for (int rj = 0; rj < static_cast<int>(r.joints.size()); ++rj)
+      if (t.children(r.joints[rj]).empty() && !t.joints[r.joints[rj]].optional) ++template_ends;
+    int graph_ends = 0;
+    for (int k = 0; k < s.n; ++k) graph_ends += s.adj[k].size() == 1 ? 1 : 0;
+    if (s.n < static_cast<int>(r.joints.size()))
+      throw InputError("the curve skeleton is too small to hold the template");
+    const Box box = bounding_box(V);
+    const Problem p{t, r, s, opts, g.height, box.min, box.size()};
+    Embedding e = discrete_embedding(p);
+    if (e.node[0] < 0 || !std::isfinite(e.cost))
+      throw InputError("the " + std::string(to_string(t.character_class)) +
+                       " template cannot be embedded in this mesh");
+    (void)graph_ends;
+    (void)template_ends;
+
+    // Place every template joint.
+    std::vector<Vec3> pos(t.size(), Vec3::Zero());
+    std::vector<bool> placed(t.size(), false), reduced_flag(t.size(), false);
+    for (int rj = 0; rj < static_cast<int>(r.joints.size()); ++rj)
+      if (e.node[rj] >= 0) {
+        pos[r.joints[rj]] = s.P.row(e.node[rj]).transpose();
+        placed[r.joints[rj]] = true;
+        reduced_flag[r.joints[rj]] = true;
+      }
+    for (const ReducedBone& b : r.bones) {
+      const int u = e.node[b.parent], v = e.node[b.child];
+      if (u < 0 || v < 0) continue;
+      Polyline pl;
+      for (int k : s.path(u, v)) {
+        if (!pl.pts.empty()) pl.s.push_back(pl.s.back() + (s.P.row(k).transpose() - pl.pts.back()).norm());
+        else pl.s.push_back(0.0);
+        pl.pts.push_back(s.P.row(k).transpose());
+      }
+      const std::vector<Vec3> xs = refine_chain(t, b, r.joints[b.parent], pl, opts);
+      for (size_t i = 0; i < b.chain.size(); ++i) pos[b.chain[i]] = xs[i], placed[b.chain[i]] = true;
+    }
+
+    EmbedResult out;
+    out.cost = e.cost;
+    out.cost_per_bone = e.cost / std::max<size_t>(1, r.bones.size());
+    std::vector<int> new_index(t.size(), -1);
+    for (int j = 0; j < t.size(); ++j) {
+      if (!placed[j]) {
+        out.dropped.push_back(t.joints[j].name);
+        continue;
+      }
+      Joint jt;
+      jt.name = t.joints[j].name;
+      jt.label = t.joints[j].label;
+      jt.parent = t.joints[j].parent < 0 ? -1 : new_index[t.joints[j].parent];
+      jt.rest.t = jt.parent < 0 ? pos[j] : Vec3(pos[j] - pos[t.joints[j].parent]);
+      new_index[j] = out.skeleton.size();
+      out.skeleton.joints.push_back(jt);
+
+      JointReport rep;
+      rep.name = jt.name;
+      rep.label = jt.label;
+      rep.position = pos[j];
+      rep.reduced = reduced_flag[j];
+      out.joints.push_back(rep);
+    }
+    rebind_to_rest(out.skeleton);
+
+    // Report: inside or not, and how far from the candidate curve and the surface.
+    for (JointReport& rep : out.joints) {
+      rep.winding_number = winding_number(V, F, rep.position);
+      rep.inside = rep.winding_number > 0.5;
+      rep.distance_to_surface = distance_to_mesh(V, F, rep.position);
+      double dm = kInf;
+      for (int k = 0; k < cs.E.rows(); ++k)
+        dm = std::min(dm, segment_distance(rep.position, cs.P.row(cs.E(k, 0)).transpose(),
+                                           cs.P.row(cs.E(k, 1)).transpose()));
+      if (cs.E.rows() == 0)
+        for (int k = 0; k < cs.num_nodes(); ++k) dm = std::min(dm, (rep.position - cs.P.row(k).transpose()).norm());
+      rep.distance_to_medial = dm;
+    }
+    return out;
+  });
+}
+
+Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const SkeletonTemplate& t,
+                                   const EmbedOptions& opts) {
+  Result<CurveSkeleton> cs = curve_skeleton(V, F, opts.skeleton);
+  if (!cs) return cs.error();
+  return embed_skeleton(V, F, *cs, t, opts);
+}
+
+}  // namespace chimera

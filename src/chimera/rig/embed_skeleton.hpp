@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Automatic rigging by template embedding, after Baran and Popovic, "Automatic Rigging and
+// Animation of 3D Characters" (SIGGRAPH 2007, "Pinocchio").
+//
+// Pinocchio packs spheres into the mesh to approximate its medial surface and connects their
+// centres into a graph. Here the candidate graph is the mean-curvature-flow curve skeleton instead
+// (curve_skeleton): it is computed in about half a second, it is a 1-D graph whose branches are the
+// limbs already (so the discrete search is small), its nodes lie close to the medial axis, and
+// CGAL gives it with a proven implementation. The rest follows the paper: the template's reduced
+// skeleton (root, branch joints and ends) is mapped onto graph nodes minimizing a sum of bone
+// penalties (length ratios, direction, symmetry, feet at the bottom, ends at graph ends, shared
+// paths); the degree-2 joints are then placed along the embedded paths by a continuous refinement
+// of their arc-length positions against the template's bone lengths and directions.
+//
+// Input frame: the mesh is normalized (+Y up, +Z forward, resting on y = 0, x = 0 its symmetry
+// plane, +X the character's left). The method is scale invariant.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "chimera/core/mesh.hpp"
+#include "chimera/core/skeleton.hpp"
+#include "chimera/core/status.hpp"
+#include "chimera/rig/curve_skeleton.hpp"
+#include "chimera/rig/skeleton_templates.hpp"
+
+namespace chimera {
+
+// The curve skeleton as a weighted graph of candidate joint positions.
+struct MedialGraph {
+  MatrixX3d P;                          // #N by 3 node positions
+  Eigen::VectorXd radius;               // #N local half-thickness of the shape at each node
+  std::vector<std::vector<int>> adj;    // #N neighbour lists
+  std::vector<bool> pruned;             // #N: on a short spurious branch (bumps, fingers, ears)
+  double height = 1.0;                  // the mesh's +Y extent, the length unit of every penalty
+  int num_nodes() const { return static_cast<int>(P.rows()); }
+  int degree(int i) const { return static_cast<int>(adj[i].size()); }
+};
+
+struct MedialGraphOptions {
+  double max_edge = 0.02;        // subdivide longer edges (fraction of the height)
+  double min_branch = 0.06;      // prune end branches shorter than this (fraction of the height)...
+  double min_branch_radius = 1.5;  // ...or than this many times the radius where they join
+};
+
+// Builds the graph from the curve skeleton of the mesh V (#V by 3), F (#F by 3): radii from the
+// mesh vertices that contracted onto each node, long edges subdivided, short branches marked.
+MedialGraph medial_graph(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
+                         const MedialGraphOptions& opts = {});
+
+// Generalized winding number of the closed mesh around p (1 inside, 0 outside).
+double winding_number(const MatrixX3d& V, const MatrixX3i& F, const Eigen::Vector3d& p);
+// Unsigned distance from p to the mesh's triangles.
+double distance_to_mesh(const MatrixX3d& V, const MatrixX3i& F, const Eigen::Vector3d& p);
+
+struct EmbedOptions {
+  MedialGraphOptions graph;
+  CurveSkeletonOptions skeleton;
+  // Discrete penalty weights (the paper learns its weights by a max-margin fit on examples; these
+  // were tuned by hand on the bundled characters, with lengths in units of the mesh height).
+  double w_length = 1.0;      // (log of embedded / template bone length)^2
+  double w_direction = 4.0;   // (angle beyond the bone's tolerance, radians)^2
+  double w_symmetry = 2.0;    // left/right bone length mismatch and mirror-position error
+  double w_foot = 8.0;        // foot height above the lowest node
+  double w_end = 4.0;         // template end joint away from a graph end
+  double w_junction = 1.0;    // template branch joint away from a graph junction
+  double w_shared = 6.0;      // length of graph path used by two bones
+  double w_prior = 0.5;       // distance from the template position scaled to the bounding box
+  double w_detour = 1.0;      // path longer than the straight bone
+  double optional_cost = 3.0; // an optional chain (a tail) costing more than this is dropped
+  int candidates = 160;       // graph nodes kept per reduced joint for the search
+  int sweeps = 4;             // coordinate-descent sweeps of the discrete refinement
+  int samples = 64;           // arc-length samples per chain in the continuous refinement
+};
+
+struct JointReport {
+  std::string name;
+  std::string label;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // mesh frame
+  double winding_number = 0.0;      // of the mesh around the joint
+  bool inside = false;              // winding number above 1/2
+  double distance_to_medial = 0.0;  // to the nearest curve-skeleton edge (the candidate curve)
+  double distance_to_surface = 0.0;
+  bool reduced = false;             // a branch or end joint placed by the discrete search
+};
+
+struct EmbedResult {
+  Skeleton skeleton;       // joints in the mesh frame, rest transforms, inverse binds at rest
+  std::vector<JointReport> joints;  // one per skeleton joint, same order
+  std::vector<std::string> dropped;  // optional template joints not embedded (no tail found)
+  double cost = 0.0;       // discrete penalty of the chosen embedding
+  double cost_per_bone = 0.0;
+  int num_inside() const;
+};
+
+// Embeds the template into the mesh using its precomputed curve skeleton. Fails with BadInput when
+// the graph cannot hold the template (fewer ends than the template needs, or no embedding at all).
+Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
+                                   const SkeletonTemplate& t, const EmbedOptions& opts = {});
+// Computes the curve skeleton first.
+Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const SkeletonTemplate& t,
+                                   const EmbedOptions& opts = {});
+
+}  // namespace chimera
