@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Bone heat timings: a 20k-triangle capped cylinder with a 3-joint chain, data/man/man.off (35k
-// triangles) with a hand-placed 10-joint skeleton, and the local update against the full solve.
+// triangles) with a hand-placed 16-joint skeleton, and the local update against the full solve.
 // Counters report the phases in milliseconds (visibility, factorization, solves).
 #include <benchmark/benchmark.h>
 
@@ -8,6 +8,8 @@
 #include <fstream>
 #include <numeric>
 #include <tuple>
+
+#include <Eigen/SparseCholesky>
 
 #include "chimera/io/load.hpp"
 #include "chimera/rig/bone_heat.hpp"
@@ -115,16 +117,22 @@ const Case* man_case() {
     } else if (!read_off_minimal(path, mesh)) {
       return nullptr;
     }
-    return new Case{mesh, chain({{"pelvis", -1, {-0.02, -0.02, -0.08}},
+    return new Case{mesh, chain({{"pelvis", -1, {-0.02, -0.03, 0.0}},
                                  {"chest", 0, {-0.02, -0.03, 0.15}},
-                                 {"neck", 1, {-0.025, -0.03, 0.34}},
+                                 {"neck", 1, {-0.02, -0.016, 0.34}},
                                  {"head", 2, {-0.028, -0.047, 0.42}},
                                  {"hip.L", 0, {-0.09, 0.0, -0.12}},
                                  {"knee.L", 4, {-0.125, 0.07, -0.3}},
                                  {"ankle.L", 5, {-0.14, 0.1, -0.44}},
                                  {"hip.R", 0, {0.07, -0.04, -0.12}},
                                  {"knee.R", 7, {0.14, -0.04, -0.3}},
-                                 {"ankle.R", 8, {0.17, -0.05, -0.44}}})};
+                                 {"ankle.R", 8, {0.17, -0.05, -0.44}},
+                                 {"shoulder.L", 1, {-0.14, 0.02, 0.27}},
+                                 {"elbow.L", 10, {-0.18, 0.04, 0.12}},
+                                 {"wrist.L", 11, {-0.19, 0.03, -0.05}},
+                                 {"shoulder.R", 1, {0.09, -0.04, 0.27}},
+                                 {"elbow.R", 13, {0.125, -0.08, 0.12}},
+                                 {"wrist.R", 14, {0.11, -0.1, 0.0}}})};
   }();
   return c;
 }
@@ -138,6 +146,7 @@ void report(benchmark::State& state, const BoneHeatStats& st, const Case& c) {
   state.counters["solves"] = st.solves;
   state.counters["fallback_vertices"] = st.fallback_vertices;
   state.counters["max_influences"] = st.max_influences;
+  state.counters["factor_nnz"] = static_cast<double>(st.factor_nonzeros);
 }
 
 void run_full(benchmark::State& state, const Case& c) {
@@ -189,8 +198,20 @@ void BM_BoneHeatLocal_Cylinder20k(benchmark::State& state) {
   size_t region = 0;
   for (auto _ : state) {
     auto occ = RayOccluder::build(c.mesh.V, c.mesh.F);
+    if (!occ.ok()) {
+      state.SkipWithError(occ.error().what().c_str());
+      return;
+    }
     auto dr = dirty_region(c.mesh.V, c.mesh.F, c.skeleton, corrupted, seeds, {}, {}, &*occ);
+    if (!dr.ok()) {
+      state.SkipWithError(dr.error().what().c_str());
+      return;
+    }
     auto w = bone_heat_local(c.mesh.V, c.mesh.F, c.skeleton, corrupted, dr->region, dr->joints, {}, &st, &*occ);
+    if (!w.ok()) {
+      state.SkipWithError(w.error().what().c_str());
+      return;
+    }
     region = dr->region.size();
     benchmark::DoNotOptimize(w->nonZeros());
   }
@@ -198,8 +219,40 @@ void BM_BoneHeatLocal_Cylinder20k(benchmark::State& state) {
   state.counters["region_vertices"] = static_cast<double>(region);
 }
 
+// The Embree BVH alone, which the local update has to pay for unless the merge shares one.
+void BM_RayOccluderBuild_Cylinder20k(benchmark::State& state) {
+  const Case& c = cylinder_case();
+  for (auto _ : state) {
+    auto occ = RayOccluder::build(c.mesh.V, c.mesh.F);
+    benchmark::DoNotOptimize(occ.ok());
+  }
+}
+
+// The factorization choice: -L + M H on the cylinder, with d = the radius everywhere.
+template <class Solver>
+void BM_Factor_Cylinder20k(benchmark::State& state) {
+  const Case& c = cylinder_case();
+  const Eigen::SparseMatrix<double> L = cotangent_laplacian(c.mesh.V, c.mesh.F);
+  const Eigen::VectorXd m = mass_diagonal(c.mesh.V, c.mesh.F);
+  Eigen::SparseMatrix<double> A = -L;
+  for (int i = 0; i < A.rows(); ++i) A.coeffRef(i, i) += m(i) / (0.3 * 0.3);
+  for (auto _ : state) {
+    Solver solver(A);
+    benchmark::DoNotOptimize(solver.info());
+  }
+}
+void BM_FactorLDLT_Cylinder20k(benchmark::State& state) {
+  BM_Factor_Cylinder20k<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(state);
+}
+void BM_FactorLLT_Cylinder20k(benchmark::State& state) {
+  BM_Factor_Cylinder20k<Eigen::SimplicialLLT<Eigen::SparseMatrix<double>>>(state);
+}
+
 }  // namespace
 
+BENCHMARK(BM_FactorLDLT_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_FactorLLT_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_RayOccluderBuild_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_BoneHeat_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_BoneHeat_Man35k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_BoneHeatLocal_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(2.0);

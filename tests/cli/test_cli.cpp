@@ -273,11 +273,10 @@ TEST(Usage, UnknownClipMessageListsTheClips) {
   for (const char* clip : {"Survey", "Walk", "Run"}) EXPECT_NE(r.err.find(clip), std::string::npos) << r.err;
 }
 
-// Command names from the "Subcommands:" section of `chimera --help`, so new commands are covered too.
-std::vector<std::string> commands() {
-  const RunResult r = chimera_run({"--help"});
+// Subcommand names listed in the "Subcommands:" section of a help text.
+std::vector<std::string> listed_subcommands(const std::string& help) {
   std::vector<std::string> names;
-  std::istringstream s(r.out);
+  std::istringstream s(help);
   bool in_section = false;
   for (std::string line; std::getline(s, line);) {
     if (line.rfind("Subcommands:", 0) == 0) {
@@ -297,20 +296,44 @@ std::vector<std::string> commands() {
   return names;
 }
 
+// Every command path from `chimera --help` down ({"inspect"}, {"repo", "list"}, ...), so that new
+// commands and nested ones are covered without editing this test.
+std::vector<std::vector<std::string>> command_paths() {
+  std::vector<std::vector<std::string>> all, todo{{}};
+  while (!todo.empty()) {
+    const auto path = todo.back();
+    todo.pop_back();
+    auto args = path;
+    args.push_back("--help");
+    for (const auto& name : listed_subcommands(chimera_run(args).out)) {
+      auto child = path;
+      child.push_back(name);
+      if (all.size() < 200) {
+        all.push_back(child);
+        todo.push_back(child);
+      }
+    }
+  }
+  return all;
+}
+
 TEST(Help, EveryCommandHasHelp) {
   const RunResult top = chimera_run({"--help"});
   EXPECT_EQ(top.exit_code, 0) << top.err;
   EXPECT_NE(top.out.find("Usage"), std::string::npos) << top.out;
-  const auto names = commands();
-  EXPECT_GE(names.size(), 2u) << top.out;
+  const auto paths = command_paths();
+  EXPECT_GE(paths.size(), 2u) << top.out;
   for (const char* required : {"inspect", "convert"})
-    EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required << " not in\n" << top.out;
-  for (const auto& name : names) {
-    SCOPED_TRACE(name);
+    EXPECT_NE(std::find(paths.begin(), paths.end(), std::vector<std::string>{required}), paths.end())
+        << required << " not in\n" << top.out;
+  for (const auto& path : paths) {
     for (const char* flag : {"--help", "-h"}) {
-      const RunResult r = chimera_run({name, flag});
-      EXPECT_EQ(r.exit_code, 0) << describe({name, flag}, r);
-      EXPECT_NE(r.out.find(name), std::string::npos) << r.out;
+      auto args = path;
+      args.push_back(flag);
+      SCOPED_TRACE(cmdline(args));
+      const RunResult r = chimera_run(args);
+      EXPECT_EQ(r.exit_code, 0) << describe(args, r);
+      EXPECT_NE(r.out.find(path.back()), std::string::npos) << r.out;
       EXPECT_NE(r.out.find("--help"), std::string::npos) << r.out;
       EXPECT_EQ(r.err, "");
     }

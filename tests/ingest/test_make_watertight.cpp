@@ -178,8 +178,8 @@ TEST(MakeWatertight, WatertightInputIsUnchanged) {
   ASSERT_TRUE(r.ok()) << r.error().what();
   EXPECT_TRUE(r->already_watertight);
   EXPECT_FALSE(r->orientation_fixed);
-  EXPECT_EQ(m.mesh.V, before.mesh.V);
-  EXPECT_EQ(m.mesh.F, before.mesh.F);
+  EXPECT_TRUE(m.mesh.V == before.mesh.V);
+  EXPECT_TRUE(m.mesh.F == before.mesh.F);
   EXPECT_EQ((Eigen::MatrixXd(m.weights) - Eigen::MatrixXd(before.weights)).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(r->faces_before, r->faces_after);
   expect_solid(m);
@@ -193,7 +193,7 @@ TEST(MakeWatertight, InsideOutInputIsFlippedOnly) {
   ASSERT_TRUE(r.ok()) << r.error().what();
   EXPECT_TRUE(r->already_watertight);
   EXPECT_TRUE(r->orientation_fixed);
-  EXPECT_EQ(m.mesh.V, V);
+  EXPECT_TRUE(m.mesh.V == V);
   expect_solid(m);
 }
 
@@ -262,9 +262,7 @@ TEST(MakeWatertight, TinySpeckIsRemoved) {
   EXPECT_LT(bounding_box(m.mesh.V).max.x(), 1.0 + 1e-9);
 }
 
-TEST(MakeWatertight, SelfIntersectingPartIsWrapped) {
-  // Two overlapping spheres welded into one component at a shared vertex: closed but
-  // non-manifold there and intersecting itself, so the union cannot take it.
+TEST(MakeWatertight, ForcedWrapGivesASolidNearTheInput) {
   Mesh a = sphere(Eigen::Vector3d::Zero(), 1.0), b = sphere(Eigen::Vector3d(0.8, 0, 0), 1.0);
   append_mesh(a, b);
   RiggedModel m = rig(a);
@@ -275,8 +273,37 @@ TEST(MakeWatertight, SelfIntersectingPartIsWrapped) {
   EXPECT_TRUE(r->wrap_used);
   EXPECT_GT(r->wrap_alpha, 0.0);
   expect_solid(m);
-  // The wrap stays within a few offsets of the input.
+  // The wrap stays within a few offsets of the input's outer surface.
   EXPECT_LT(r->max_weight_transfer_distance, 0.05);
+  const double exact = 2 * 4.0 * kPi / 3.0 - kPi * (4 + 0.8) * 1.2 * 1.2 / 12.0;
+  EXPECT_NEAR(signed_volume(m.mesh.V, m.mesh.F), exact, 0.05 * exact);
+}
+
+TEST(MakeWatertight, PartsWithANarrowGapAreBridged) {
+  // Two closed spheres 0.02 apart (0.4% of the diagonal): no union can join them.
+  Mesh a = sphere(Eigen::Vector3d::Zero(), 1.0), b = sphere(Eigen::Vector3d(2.02, 0.013, 0.007), 1.0);
+  append_mesh(a, b);
+  RiggedModel m = rig(a);
+  auto r = make_watertight(m);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  EXPECT_EQ(r->bridges, 1) << r->fallback_reason;
+  EXPECT_FALSE(r->wrap_used);
+  expect_solid(m);
+  // A thin bridge adds little to the two balls.
+  const double two = 2 * signed_volume(sphere(Eigen::Vector3d::Zero(), 1.0).V, sphere(Eigen::Vector3d::Zero(), 1.0).F);
+  EXPECT_GT(signed_volume(m.mesh.V, m.mesh.F), two);
+  EXPECT_LT(signed_volume(m.mesh.V, m.mesh.F), two * 1.01);
+}
+
+TEST(MakeWatertight, PartsFarApartAreWrapped) {
+  Mesh a = sphere(Eigen::Vector3d::Zero(), 1.0), b = sphere(Eigen::Vector3d(2.3, 0, 0), 1.0);
+  append_mesh(a, b);
+  RiggedModel m = rig(a);
+  auto r = make_watertight(m);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  EXPECT_TRUE(r->wrap_used);
+  EXPECT_FALSE(r->fallback_reason.empty());
+  expect_solid(m);
 }
 
 TEST(MakeWatertight, UvsAreCarriedOver) {
@@ -325,8 +352,8 @@ TEST(MakeWatertight, BadInputIsAnErrorAndLeavesTheModel) {
   ASSERT_FALSE(f.ok());
   EXPECT_EQ(f.error().kind, ErrorKind::BadInput);
   EXPECT_NE(f.error().message.find("volume"), std::string::npos) << f.error().message;
-  EXPECT_EQ(flat.mesh.V, before.mesh.V);
-  EXPECT_EQ(flat.mesh.F, before.mesh.F);
+  EXPECT_TRUE(flat.mesh.V == before.mesh.V);
+  EXPECT_TRUE(flat.mesh.F == before.mesh.F);
 
   RiggedModel nan = rig(sphere(Eigen::Vector3d::Zero(), 1.0, 4, 8));
   nan.mesh.V(3, 1) = std::nan("");
@@ -381,15 +408,61 @@ TEST_P(BundledWatertight, PassesThroughUnchanged) {
   const MatrixX3i F = m->mesh.F;
   auto r = make_watertight(*m);
   ASSERT_TRUE(r.ok()) << r.error().what();
-  std::cout << "[ report ] " << GetParam() << ": " << r->summary() << ", " << r->self_intersections_before
-            << " self-intersecting face pairs\n";
-  EXPECT_EQ(r->self_intersections_before, 0);
+  std::cout << "[ report ] " << GetParam() << ": " << r->summary() << "\n";
   EXPECT_TRUE(r->already_watertight);
   EXPECT_FALSE(r->orientation_fixed);
-  EXPECT_EQ(m->mesh.V, V);
-  EXPECT_EQ(m->mesh.F, F);
+  EXPECT_TRUE(m->mesh.V == V);
+  EXPECT_TRUE(m->mesh.F == F);
   expect_solid(*m);
 }
 
-INSTANTIATE_TEST_SUITE_P(Characters, BundledWatertight,
-                         ::testing::Values("fox/Fox.glb", "man/man.off", "elephant/elephant.off"));
+INSTANTIATE_TEST_SUITE_P(Characters, BundledWatertight, ::testing::Values("fox/Fox.glb", "elephant/elephant.off"));
+
+// man.off is closed but intersects itself in 848 face pairs (hands and legs through the body
+// and each other), too many to mend locally: it is kept exactly as modelled, and the report says so.
+TEST(BundledCharacters, ManIsKeptAsModelledWithItsSelfIntersectionsReported) {
+  auto m = load_bundled("man/man.off");
+  if (!m) GTEST_SKIP() << "man.off: its reader is not available in this build";
+  const MatrixX3d V = m->mesh.V;
+  const MatrixX3i F = m->mesh.F;
+  auto r = make_watertight(*m);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  std::cout << "[ report ] man/man.off: " << r->summary() << "\n";
+  EXPECT_TRUE(r->already_watertight);
+  EXPECT_GT(r->self_intersections_before, 0);
+  EXPECT_EQ(r->self_intersections_after, r->self_intersections_before);
+  EXPECT_TRUE(m->mesh.V == V);
+  EXPECT_TRUE(m->mesh.F == F);
+  const TopologyReport t = analyze_topology(m->mesh.F, m->mesh.num_vertices());
+  EXPECT_TRUE(t.closed() && t.manifold() && t.oriented());
+  EXPECT_EQ(t.components, 1);
+  EXPECT_GT(signed_volume(m->mesh.V, m->mesh.F), 0.0);
+}
+
+// Every bundled character comes out closed, manifold, outward and in one piece; without
+// self-intersections unless it was a closed input kept as modelled (reported).
+class BundledAll : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BundledAll, ComesOutAsOneClosedSolid) {
+  auto m = load_bundled(GetParam());
+  if (!m) GTEST_SKIP() << GetParam() << ": its reader is not available in this build";
+  auto r = make_watertight(*m);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  std::cout << "[ report ] " << GetParam() << ": " << r->summary() << " (self-intersecting pairs before "
+            << r->self_intersections_before << ", after " << r->self_intersections_after << ")\n";
+  if (r->self_intersections_after == 0) {
+    expect_solid(*m);
+  } else {
+    EXPECT_TRUE(r->already_watertight);
+    EXPECT_EQ(validate_model(*m), "");
+  }
+  const TopologyReport t = analyze_topology(m->mesh.F, m->mesh.num_vertices());
+  EXPECT_TRUE(t.closed() && t.manifold() && t.oriented());
+  EXPECT_EQ(t.components, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Characters, BundledAll,
+                         ::testing::Values("fox/Fox.glb", "cesium_man/CesiumMan.glb", "rigged_figure/RiggedFigure.glb",
+                                           "snoutx10k/snoutx10k.iqm", "frankie/Frankie.iqm", "man/man.off",
+                                           "armadillo/armadillo.off", "camel/camel.off", "elephant/elephant.off",
+                                           "dino/dino.off"));

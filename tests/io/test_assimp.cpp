@@ -7,9 +7,11 @@
 #include <assimp/scene.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <unistd.h>
 #include <set>
 
 #include "chimera/core/geometry.hpp"
@@ -23,10 +25,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// One directory per process, removed when the tests end.
+struct ScratchDir {
+  fs::path path = fs::temp_directory_path() / ("chimera_assimp_" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("chimera_assimp_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+  static ScratchDir dir;
+  return dir.path;
 }
 
 fs::path write_text(const std::string& name, const std::string& text) {
@@ -579,3 +590,51 @@ TEST(Assimp, RiggedCylinderRoundTripsThroughCollada) { check_round_trip("collada
 // Its binary FBX exporter writes files its own FBX reader rejects ("block offset is out of
 // range"); the ASCII flavour reads back.
 TEST(Assimp, RiggedCylinderRoundTripsThroughFbx) { check_round_trip("fbxa", "fbx", 1.0); }
+
+TEST(Assimp, EmbeddedFbxTextureBecomesAnImage) {
+  if (!has_exporter("fbxa")) GTEST_SKIP() << "assimp has no 'fbxa' exporter";
+  const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + "embedded pixel bytes";
+  const fs::path p = scratch_dir() / "embedded.fbx";
+  {
+    auto s = std::make_unique<aiScene>();
+    s->mRootNode = new aiNode("Root");
+    s->mRootNode->mMeshes = new unsigned[1]{0};
+    s->mRootNode->mNumMeshes = 1;
+    auto* m = new aiMesh();
+    s->mMeshes = new aiMesh*[1]{m};
+    s->mNumMeshes = 1;
+    m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+    m->mNumVertices = 3;
+    m->mVertices = new aiVector3D[3]{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    m->mTextureCoords[0] = new aiVector3D[3]{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    m->mNumUVComponents[0] = 2;
+    m->mNumFaces = 1;
+    m->mFaces = new aiFace[1];
+    m->mFaces[0].mNumIndices = 3;
+    m->mFaces[0].mIndices = new unsigned[3]{0, 1, 2};
+    s->mMaterials = new aiMaterial*[1]{new aiMaterial()};
+    s->mNumMaterials = 1;
+    aiString ref("*0");
+    s->mMaterials[0]->AddProperty(&ref, AI_MATKEY_TEXTURE_DIFFUSE(0));
+    auto* t = new aiTexture();
+    s->mTextures = new aiTexture*[1]{t};
+    s->mNumTextures = 1;
+    t->mWidth = static_cast<unsigned>(png.size());  // compressed: mWidth bytes, mHeight 0
+    t->mHeight = 0;
+    std::strcpy(t->achFormatHint, "png");
+    auto* bytes = new char[png.size()];
+    std::memcpy(bytes, png.data(), png.size());
+    t->pcData = reinterpret_cast<aiTexel*>(bytes);
+    t->mFilename = "embedded_skin.png";
+    Assimp::Exporter ex;
+    ASSERT_EQ(ex.Export(s.get(), "fbxa", p.string()), aiReturn_SUCCESS) << ex.GetErrorString();
+  }
+  ASSERT_FALSE(fs::exists(scratch_dir() / "embedded_skin.png"));  // the image can only come from the file
+  auto r = io::load_model(p);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  ASSERT_EQ(r->images.size(), 1u);
+  EXPECT_EQ(r->images[0].mime_type, "image/png");
+  EXPECT_EQ(std::string(r->images[0].bytes.begin(), r->images[0].bytes.end()), png);
+  ASSERT_EQ(r->mesh.FM.size(), 1);
+  EXPECT_EQ(r->materials.at(r->mesh.FM[0]).base_color_image, 0);
+}

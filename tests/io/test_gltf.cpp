@@ -349,6 +349,91 @@ TEST(GltfRead, TwoPrimitivesSharingASkinMergeIntoOneMesh) {
   EXPECT_EQ(m.clips[0].channels.size(), 2u);
 }
 
+TEST(GltfRead, MeshesOfASecondSkinOverTheSameJointsJoinTheSkeleton) {
+  TempDir tmp;
+  Doc d = skinned_tetrahedron();
+  // A second tetrahedron, shifted along x, bound to a skin that lists only the child joint.
+  std::vector<float> p2 = {2, 0, 0, 3, 0, 0, 2, 1, 0, 2, 0, 1};
+  const int pos = d.accessor(p2, kFloat, "VEC3", 3, {{"min", {2, 0, 0}}, {"max", {3, 1, 1}}});
+  const int jnt = d.accessor(std::vector<std::uint8_t>(16, 0), kUByte, "VEC4", 4);
+  const int wgt = d.accessor(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, kFloat, "VEC4", 4);
+  const int ib = d.accessor(std::vector<float>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -0.5f, 0, 1}, kFloat, "MAT4", 16);
+  d.j["meshes"].push_back({{"primitives", {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", jnt}, {"WEIGHTS_0", wgt}}},
+                                            {"indices", d.j["meshes"][0]["primitives"][0]["indices"]}}}}});
+  d.j["nodes"].push_back({{"name", "second"}, {"mesh", 1}, {"skin", 1}});
+  d.j["scenes"][0]["nodes"].push_back(3);
+  d.j["skins"].push_back({{"joints", {2}}, {"inverseBindMatrices", ib}});
+  write_bytes(tmp / "skins.glb", d.glb());
+  const RiggedModel m = load_ok(tmp / "skins.glb");
+  EXPECT_EQ(m.mesh.num_faces(), 8);
+  ASSERT_EQ(m.skeleton.size(), 2);
+  const int child = m.skeleton.find("child");
+  ASSERT_GE(child, 0);
+  for (int v = 0; v < m.mesh.num_vertices(); ++v)
+    if (m.mesh.V(v, 0) >= 2) EXPECT_DOUBLE_EQ(m.weights.coeff(v, child), 1.0);
+  const MatrixX3d rest = pose_vertices(m, rest_pose(m.skeleton));
+  EXPECT_LE((rest - m.mesh.V).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(GltfRead, StaticMeshNodesGetTheirWorldTransformBaked) {
+  TempDir tmp;
+  Doc d;
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const int pa = d.accessor(pos, kFloat, "VEC3", 3, {{"min", {0, 0, 0}}, {"max", {1, 1, 0}}});
+  d.j["meshes"] = json::array({{{"primitives", {{{"attributes", {{"POSITION", pa}}}}}}}});
+  // The mesh is instanced twice: under a scaled parent, and on its own shifted node.
+  d.j["nodes"] = json::array({{{"scale", {2, 2, 2}}, {"children", {1}}},
+                              {{"mesh", 0}, {"translation", {0, 0, 1}}},
+                              {{"mesh", 0}, {"translation", {10, 0, 0}}}});
+  d.j["scenes"] = json::array({{{"nodes", {0, 2}}}});
+  write_bytes(tmp / "static.glb", d.glb());
+  const RiggedModel m = load_ok(tmp / "static.glb");
+  EXPECT_FALSE(m.rigged());
+  ASSERT_EQ(m.mesh.num_faces(), 2);
+  ASSERT_EQ(m.mesh.num_vertices(), 6);
+  EXPECT_EQ(m.mesh.V.row(1), Eigen::RowVector3d(2, 0, 2));   // 2 * ((1,0,0) + (0,0,1))
+  EXPECT_EQ(m.mesh.V.row(4), Eigen::RowVector3d(11, 0, 0));  // (1,0,0) + (10,0,0)
+  EXPECT_FALSE(m.mesh.has_normals());  // the file has none; the writer computes them
+}
+
+TEST(GltfRead, ImagesFromFilesAndDataUrisKeepTheirBytes) {
+  TempDir tmp;
+  Doc d = skinned_tetrahedron();
+  const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + std::string("not really pixels \0\x01\x02", 21);
+  const std::string jpg = std::string("\xFF\xD8\xFF\xE0", 4) + "jpeg-ish bytes";
+  write_bytes(tmp / "skin texture.png", png);
+  static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string enc;
+  for (size_t i = 0; i < jpg.size(); i += 3) {
+    std::uint32_t n = static_cast<unsigned char>(jpg[i]) << 16;
+    if (i + 1 < jpg.size()) n |= static_cast<unsigned char>(jpg[i + 1]) << 8;
+    if (i + 2 < jpg.size()) n |= static_cast<unsigned char>(jpg[i + 2]);
+    enc += b64[(n >> 18) & 63];
+    enc += b64[(n >> 12) & 63];
+    enc += i + 1 < jpg.size() ? b64[(n >> 6) & 63] : '=';
+    enc += i + 2 < jpg.size() ? b64[n & 63] : '=';
+  }
+  d.j["images"] = json::array({{{"uri", "skin%20texture.png"}}, {{"uri", "data:image/jpeg;base64," + enc}}});
+  d.j["textures"] = json::array({{{"source", 1}}});
+  d.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}},
+                                                             {"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}}}}});
+  d.j["meshes"][0]["primitives"][0]["material"] = 0;
+  write_bytes(tmp / "m.gltf", d.gltf("m.bin"));
+  write_bytes(tmp / "m.bin", d.bin);
+  const RiggedModel m = load_ok(tmp / "m.gltf");
+  ASSERT_EQ(m.images.size(), 2u);
+  EXPECT_EQ(std::string(m.images[0].bytes.begin(), m.images[0].bytes.end()), png);
+  EXPECT_EQ(m.images[0].mime_type, "image/png");
+  EXPECT_EQ(std::string(m.images[1].bytes.begin(), m.images[1].bytes.end()), jpg);
+  EXPECT_EQ(m.images[1].mime_type, "image/jpeg");
+  ASSERT_EQ(m.materials.size(), 1u);
+  EXPECT_EQ(m.materials[0].base_color_image, 1);
+  EXPECT_EQ(m.materials[0].base_color, Eigen::Vector4d(0.5, 0.25, 1.0, 1.0));
+  // Without the external image the file is rejected by name.
+  fs::remove(tmp / "skin texture.png");
+  EXPECT_NE(load_error(tmp / "m.gltf").find("missing external image"), std::string::npos);
+}
+
 TEST(GltfRead, InterpolationModesAreKept) {
   TempDir tmp;
   write_bytes(tmp / "t.glb", skinned_tetrahedron().glb());

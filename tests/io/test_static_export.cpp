@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <unistd.h>
 
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/topology.hpp"
@@ -38,10 +39,19 @@ RiggedModel model_of(Mesh m) {
   return r;
 }
 
+// One directory per process, removed when the tests end.
+struct ScratchDir {
+  fs::path path = fs::temp_directory_path() / ("chimera_static_" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("chimera_static_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  static ScratchDir dir;
+  return dir.path / name;
 }
 
 struct StlRead {

@@ -126,7 +126,8 @@ TEST(Bridge, MatchesExhaustiveEnumerationOnTinyLoops) {
 
 TEST(Bridge, DivideAndConquerEqualsOneDpPerStart) {
   std::mt19937 rng(11);
-  for (auto [m, n] : {std::pair{7, 23}, {20, 20}, {31, 12}, {40, 9}, {16, 37}})
+  // Lopsided sizes make the optimal paths hug the band edges (long runs in one row or column).
+  for (auto [m, n] : {std::pair{7, 23}, {20, 20}, {31, 12}, {40, 9}, {16, 37}, {3, 40}, {10, 200}, {60, 4}})
     for (int rep = 0; rep < 3; ++rep) {
       const BridgeLoop P = random_loop(rng, m, 0.0, 1.0, true);
       const BridgeLoop Q = random_loop(rng, n, 0.4, 1.1, false);

@@ -165,14 +165,15 @@ Skeleton cylinder_chain() {
   return chain({{"lower", -1, {0, 0.6, 0}}, {"middle", 0, {0, 1.5, 0}}, {"upper", 1, {0, 2.4, 0}}});
 }
 
-Skeleton legs_skeleton() {
+// Leg bones at x = left and x = right (the legs' centres are -0.5 and 0.5).
+Skeleton legs_skeleton(double left = -0.5, double right = 0.5) {
   return chain({{"hips", -1, {0, 2.5, 0}},
-                {"hip.L", 0, {-0.5, 2.0, 0}},
-                {"knee.L", 1, {-0.5, 1.0, 0}},
-                {"ankle.L", 2, {-0.5, 0.4, 0}},
-                {"hip.R", 0, {0.5, 2.0, 0}},
-                {"knee.R", 4, {0.5, 1.0, 0}},
-                {"ankle.R", 5, {0.5, 0.4, 0}}});
+                {"hip.L", 0, {left, 2.0, 0}},
+                {"knee.L", 1, {left, 1.0, 0}},
+                {"ankle.L", 2, {left, 0.4, 0}},
+                {"hip.R", 0, {right, 2.0, 0}},
+                {"knee.R", 4, {right, 1.0, 0}},
+                {"ankle.R", 5, {right, 0.4, 0}}});
 }
 
 void expect_valid_weights(const SkinWeights& W, int nv, int nj) {
@@ -390,6 +391,20 @@ TEST(BoneHeat, LegsDoNotLeakIntoEachOther) {
     if (m.V(v, 1) < 1e-9) EXPECT_EQ(heaviest(v), m.V(v, 0) < 0 ? 3 : 6);
     if (m.V(v, 1) > 3 - 1e-9) EXPECT_EQ(heaviest(v), 0);
   }
+
+  // Off-centre bones: the left leg's inner side (x = -0.2) is nearer the right leg's bones (x = 0.25)
+  // than its own (x = -0.7). Only visibility keeps the right leg's heat out.
+  const Skeleton off = legs_skeleton(-0.7, 0.25);
+  auto Wo = bone_heat(m.V, m.F, off);
+  ASSERT_TRUE(Wo.ok());
+  expect_valid_weights(*Wo, m.num_vertices(), off.size());
+  int nearer_right = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (!(m.V(v, 0) < -0.05 && m.V(v, 1) < 1.7)) continue;
+    nearer_right += m.V(v, 0) > -0.25 && m.V(v, 1) > 0.45 && m.V(v, 1) < 1.6;
+    EXPECT_LE(Wo->coeff(v, 4) + Wo->coeff(v, 5) + Wo->coeff(v, 6), 0.05) << "vertex " << v << " at y " << m.V(v, 1);
+  }
+  EXPECT_GT(nearer_right, 10);
 }
 
 TEST(BoneHeat, BadInputIsAnError) {
@@ -404,6 +419,12 @@ TEST(BoneHeat, BadInputIsAnError) {
   badV(3, 1) = std::nan("");
   EXPECT_FALSE(bone_heat(badV, m.F, cylinder_chain()).ok());
   EXPECT_FALSE(bone_heat(m.V, MatrixX3i(0, 3), cylinder_chain()).ok());
+  Skeleton singular = cylinder_chain();
+  singular.joints[1].inverse_bind.setZero();
+  auto rs = bone_heat(m.V, m.F, singular);
+  ASSERT_FALSE(rs.ok());
+  EXPECT_NE(rs.error().message.find("middle"), std::string::npos) << rs.error().message;
+  EXPECT_FALSE(RayOccluder::build(badV, m.F).ok());
   const SkinWeights wrong(3, 3);
   EXPECT_FALSE(bone_heat_local(m.V, m.F, cylinder_chain(), wrong, {0}, {0}).ok());
   auto W = bone_heat(m.V, m.F, cylinder_chain());
@@ -533,24 +554,4 @@ TEST(DirtyRegion, DirtyTestUsesTheAverageOfPositiveWeights) {
   // 2: joint 1 at 0.2 of three (dirty). 3: no weights (dirty).
   const SkinWeights W = make_weights(4, 3, {{{1, 1.0}}, {{0, 0.5}, {1, 0.5}}, {{0, 0.5}, {1, 0.2}, {2, 0.3}}, {}});
   EXPECT_EQ(dirty_vertices(nb, bones, W), (std::vector<char>{0, 0, 1, 1}));
-}
-TEST(ZDebug, Profile) {
-  {
-    const Mesh m = two_legs();
-    const Skeleton s = legs_skeleton();
-    auto W = bone_heat(m.V, m.F, s);
-    for (int v = 0; v < m.num_vertices(); ++v) {
-      if (std::abs(m.V(v, 2)) > 1e-9) continue;
-      if (std::abs(m.V(v, 0) + 0.8) > 1e-6 && std::abs(m.V(v, 0) + 0.2) > 1e-6 && m.V(v,1) > 1e-9 && m.V(v,1) < 3-1e-9) continue;
-      printf("x %.2f y %.2f :", m.V(v, 0), m.V(v, 1));
-      for (int j = 0; j < 7; ++j) printf(" %.3f", W->coeff(v, j));
-      printf("\n");
-    }
-  }
-  const Mesh m = test_cylinder();
-  auto W = bone_heat(m.V, m.F, cylinder_chain());
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    if (std::abs(m.V(v, 2)) > 1e-12 || m.V(v, 0) < -1e-9) continue;
-    printf("x %.3f y %.2f : %.3f %.3f %.3f\n", m.V(v, 0), m.V(v, 1), W->coeff(v, 0), W->coeff(v, 1), W->coeff(v, 2));
-  }
 }

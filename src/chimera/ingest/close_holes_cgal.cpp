@@ -4,6 +4,8 @@
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
 
@@ -53,20 +55,64 @@ HoleFilling fill_holes(const MatrixX3d& V, const MatrixX3i& F, bool fair, Matrix
   PMP::extract_boundary_cycles(sm, std::back_inserter(left));
   r.holes_unfilled = static_cast<int>(left.size());
 
-  // Only additions happened, so vertex i < #points is still point i.
-  V_out.resize(sm.number_of_vertices(), 3);
-  for (auto v : sm.vertices()) {
-    const auto& p = sm.point(v);
-    V_out.row(v.idx()) << p.x(), p.y(), p.z();
-  }
+  // Isolated input vertices (of dropped faces) are left out: only referenced ones are numbered.
+  std::vector<int> index(sm.number_of_vertices(), -1);
+  std::vector<SurfaceMesh::Vertex_index> order;
   F_out.resize(sm.number_of_faces(), 3);
   int f = 0;
   for (auto fd : sm.faces()) {
     int k = 0;
-    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) F_out(f, k++) = static_cast<int>(v.idx());
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) {
+      int& i = index[v.idx()];
+      if (i < 0) {
+        i = static_cast<int>(order.size());
+        order.push_back(v);
+      }
+      F_out(f, k++) = i;
+    }
     ++f;
   }
+  V_out.resize(order.size(), 3);
+  for (size_t i = 0; i < order.size(); ++i) {
+    const auto& p = sm.point(order[i]);
+    V_out.row(i) << p.x(), p.y(), p.z();
+  }
   return r;
+}
+
+bool remove_self_intersections_locally(MatrixX3d& V, MatrixX3i& F) {
+  SurfaceMesh sm;
+  std::vector<SurfaceMesh::Vertex_index> vs(V.rows());
+  for (int i = 0; i < V.rows(); ++i) vs[i] = sm.add_vertex(K::Point_3(V(i, 0), V(i, 1), V(i, 2)));
+  for (int f = 0; f < F.rows(); ++f)
+    if (sm.add_face(vs[F(f, 0)], vs[F(f, 1)], vs[F(f, 2)]) == SurfaceMesh::null_face()) return false;
+  try {
+    // Experimental in CGAL 5.5: removes the faces around each intersection, grows the region
+    // until a patch fits, and refills it (keeping the genus).
+    PMP::experimental::remove_self_intersections(sm, PMP::parameters::preserve_genus(true));
+  } catch (const std::exception&) {
+    return false;
+  }
+  if (!CGAL::is_closed(sm) || PMP::does_self_intersect(sm)) return false;
+  sm.collect_garbage();
+  MatrixX3d V2(sm.number_of_vertices(), 3);
+  for (auto v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    V2.row(v.idx()) << p.x(), p.y(), p.z();
+  }
+  MatrixX3i F2(sm.number_of_faces(), 3);
+  int f = 0;
+  for (auto fd : sm.faces()) {
+    int k = 0;
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) {
+      if (k == 3) return false;
+      F2(f, k++) = static_cast<int>(v.idx());
+    }
+    ++f;
+  }
+  V = std::move(V2);
+  F = std::move(F2);
+  return true;
 }
 
 }  // namespace chimera

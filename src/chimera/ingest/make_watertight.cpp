@@ -157,6 +157,17 @@ int drop_enclosed_shells(MatrixX3d& V, MatrixX3i& F) {
   return dropped;
 }
 
+// Exact results rounded to doubles can put two vertices on one point, leaving degenerate faces;
+// merging such vertices removes them.
+void weld_rounded(MatrixX3d& V, MatrixX3i& F) {
+  Mesh m;
+  m.V = std::move(V);
+  m.F = std::move(F);
+  weld_vertices(m, 0.0);
+  V = std::move(m.V);
+  F = std::move(m.F);
+}
+
 // A closed hexagonal prism around the segment a-b, outward oriented.
 Solid prism(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
   const Eigen::Vector3d axis = (b - a).normalized();
@@ -186,8 +197,8 @@ Solid prism(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
 // Joins shells that the union left apart (parts modelled with a small gap between them, as
 // armour over a body) by thin prisms across the narrowest gap, nearest shell first, and unites
 // everything. Fails when a gap is wider than max_gap: then the shape is wrapped instead.
-bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius, WatertightReport& rep,
-                   std::string& why) {
+bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius, std::vector<std::string>& notes,
+                   int& bridges, std::string& why) {
   auto shells = component_faces(F, static_cast<int>(V.rows()));
   if (shells.size() < 2) return true;
   std::vector<double> area(shells.size());
@@ -202,7 +213,7 @@ bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius
     const ClosestPointIndex index(V, select_faces(F, connected));
     double best = std::numeric_limits<double>::infinity();
     size_t best_shell = 0;
-    Eigen::Vector3d from, to;
+    Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
     for (size_t c = 0; c < shells.size(); ++c) {
       if (done[c]) continue;
       std::vector<char> seen(V.rows(), 0);
@@ -253,8 +264,8 @@ bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius
   s << "bridged " << plural(static_cast<int>(gaps.size()), "separate part", "separate parts")
     << " to the rest across gaps of";
   for (double g : gaps) s << " " << std::setprecision(3) << g;
-  rep.steps.push_back(s.str());
-  rep.bridges = static_cast<int>(gaps.size());
+  notes.push_back(s.str());
+  bridges = static_cast<int>(gaps.size());
   return true;
 }
 
@@ -287,6 +298,10 @@ bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightO
   // non-manifold edges can leave flat slivers (two faces back to back); small ones go.
   auto parts = component_faces(F2, static_cast<int>(V2.rows()));
   const double tiny_volume = 1e-9 * diag * diag * diag;
+  if (std::abs(signed_volume(V2, F2)) <= tiny_volume && std::all_of(parts.begin(), parts.end(), [&](const auto& p) {
+        return std::abs(volume_of(V2, F2, p)) <= tiny_volume;
+      }))
+    throw InputError("the surface encloses no volume (it is flat or a single open sheet)");
   int flipped = 0, slivers = 0;
   std::vector<int> kept;
   for (size_t c = 0; c < parts.size(); ++c) {
@@ -336,73 +351,91 @@ bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightO
     out.F = std::move(F2);
     return true;
   }
-  bool united = false;
-  if (self_intersecting == 0) {
-    std::vector<double> volume(parts.size());
-    for (size_t c = 0; c < parts.size(); ++c) volume[c] = volume_of(V2, F2, parts[c]);
-    std::vector<size_t> order(parts.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return volume[a] > volume[b]; });
-    std::vector<Solid> solids;
-    for (size_t c : order) solids.push_back(extract_solid(V2, F2, parts[c]));
-    std::string union_why;
-    united = union_of_solids(solids, out.V, out.F, &union_why);
-    if (united)
-      rep.steps.push_back("united " + std::to_string(solids.size()) + " parts by corefinement");
-    else
-      rep.steps.push_back("the corefinement union failed: " + union_why);
-  } else {
+  if (self_intersecting)
     rep.steps.push_back(self_intersecting == 1 ? std::string("1 part intersects itself")
                                                : std::to_string(self_intersecting) + " parts intersect themselves");
-  }
-  if (!united) {
-    // Parts that intersect themselves (or a union that failed): autorefine everything at once.
-    // CGAL rejects three triangles meeting in one point, which modellers' exact placements
-    // produce (mirrored parts meeting on the symmetry plane); a jitter far below the model's
-    // precision breaks such ties.
-    united = self_union(V2, F2, out.V, out.F, &why);
-    for (int attempt = 1; !united && attempt <= 2; ++attempt) {
-      std::mt19937 rng(attempt);
-      std::uniform_real_distribution<double> u(-1.0, 1.0);
-      MatrixX3d J = V2;
-      const double amount = 1e-6 * attempt * diag;
-      for (int i = 0; i < J.rows(); ++i)
-        for (int k = 0; k < 3; ++k) J(i, k) += amount * u(rng);
-      std::string again;
-      united = self_union(J, F2, out.V, out.F, &again);
-      if (united) {
-        char buf[120];
-        std::snprintf(buf, sizeof buf, "jittered vertices by %.2g to resolve degenerate intersections", amount);
-        rep.steps.push_back(buf);
-      }
-    }
-    if (!united) return false;
-    rep.steps.push_back("united " + plural(static_cast<int>(parts.size()), "part", "parts") +
-                        " by autorefinement (self-union)");
-  }
-  // The union contains every part, so it cannot be much smaller than the largest; CGAL's
-  // experimental self-union sometimes discards the wrong side of a tangle instead of failing.
   double largest_volume = 0, largest_area = 0;
   for (const auto& part : parts) {
     largest_volume = std::max(largest_volume, volume_of(V2, F2, part));
     largest_area = std::max(largest_area, area_of(V2, F2, part));
   }
-  if (signed_volume(out.V, out.F) < 0.7 * largest_volume || surface_area(out.V, out.F) < 0.5 * largest_area) {
-    why = "the union lost most of the largest part";
-    return false;
+  std::vector<size_t> order(parts.size());  // largest first: the union grows from the body
+  {
+    std::vector<double> volume(parts.size());
+    for (size_t c = 0; c < parts.size(); ++c) volume[c] = volume_of(V2, F2, parts[c]);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return volume[a] > volume[b]; });
   }
-  rep.union_used = true;
-  rep.union_operands = static_cast<int>(parts.size());
-  const int nested = drop_enclosed_shells(out.V, out.F);
-  if (nested) rep.steps.push_back("dropped " + plural(nested, "enclosed shell", "enclosed shells"));
-  if (!bridge_shells(out.V, out.F, opts.max_bridge_gap_fraction * diag, opts.bridge_radius_fraction * diag, rep,
-                     why))
-    return false;
-  if (!is_watertight_solid(out.V, out.F, &why)) {
-    why = "after the union: " + why;
-    return false;
+
+  // Exact placements that modellers and mirroring produce (three triangles through one point,
+  // intersection points that round onto one double) defeat CGAL or leave degenerate faces; a
+  // jitter far below the model's precision breaks such ties, so later attempts use one.
+  std::vector<std::string> failures;
+  for (int attempt = 0; attempt <= 2; ++attempt) {
+    const double amount = 1e-6 * attempt * diag;
+    MatrixX3d J = V2;
+    if (attempt > 0) {
+      std::mt19937 rng(attempt);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      for (int i = 0; i < J.rows(); ++i)
+        for (int k = 0; k < 3; ++k) J(i, k) += amount * u(rng);
+    }
+    std::string how, fail;
+    bool united = false;
+    if (self_intersecting == 0) {
+      std::vector<Solid> solids;
+      for (size_t c : order) solids.push_back(extract_solid(J, F2, parts[c]));
+      united = union_of_solids(solids, out.V, out.F, &fail);
+      how = "corefinement";
+    }
+    if (!united) {
+      // Parts that intersect themselves, or a union that failed: autorefine everything at once.
+      std::string fail2;
+      united = self_union(J, F2, out.V, out.F, &fail2);
+      fail = fail.empty() ? fail2 : fail + "; " + fail2;
+      how = "autorefinement (self-union)";
+    }
+    if (united) {
+      weld_rounded(out.V, out.F);
+      // The union contains every part, so it cannot be much smaller than the largest; CGAL's
+      // experimental self-union sometimes discards the wrong side of a tangle instead of failing.
+      if (signed_volume(out.V, out.F) < 0.7 * largest_volume || surface_area(out.V, out.F) < 0.5 * largest_area) {
+        fail = "the union by " + how + " lost most of the largest part";
+        united = false;
+      }
+    }
+    std::vector<std::string> notes;
+    if (united) {
+      const int nested = drop_enclosed_shells(out.V, out.F);
+      if (nested) notes.push_back("dropped " + plural(nested, "enclosed shell", "enclosed shells"));
+      int bridges = 0;
+      united = bridge_shells(out.V, out.F, opts.max_bridge_gap_fraction * diag, opts.bridge_radius_fraction * diag,
+                             notes, bridges, fail);
+      if (united) weld_rounded(out.V, out.F);
+      if (united && !is_watertight_solid(out.V, out.F, &fail)) {
+        fail = "after the union by " + how + ": " + fail;
+        united = false;
+      }
+      rep.bridges = bridges;
+    }
+    if (!united) {
+      failures.push_back(fail);
+      continue;
+    }
+    if (attempt > 0) {
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "jittered vertices by %.2g to break degenerate intersections", amount);
+      rep.steps.push_back(buf);
+    }
+    rep.steps.push_back("united " + plural(static_cast<int>(parts.size()), "part", "parts") + " by " + how);
+    for (auto& n : notes) rep.steps.push_back(std::move(n));
+    rep.union_used = true;
+    rep.union_operands = static_cast<int>(parts.size());
+    return true;
   }
-  return true;
+  why = failures.front();
+  if (failures.back() != failures.front()) why += " (with jitter: " + failures.back() + ")";
+  return false;
 }
 
 // Alpha wrap of the soup, grown until it is one shell, then remeshed isotropically.
@@ -499,13 +532,19 @@ bool is_watertight_solid(const MatrixX3d& V, const MatrixX3i& F, std::string* wh
 
 std::string WatertightReport::summary() const {
   std::ostringstream s;
-  if (already_watertight) {
+  if (already_watertight && self_intersections_after > 0) {
+    s << "closed, kept as modelled with " << plural(self_intersections_after, "self-intersecting face pair", "self-intersecting face pairs");
+    if (orientation_fixed) s << ", faces reversed";
+  } else if (already_watertight) {
     s << (orientation_fixed ? "watertight after reversing its faces" : "already watertight");
   } else {
     std::vector<std::string> what;
+    if (self_intersections_removed)
+      what.push_back("mended " + plural(self_intersections_removed, "self-intersection", "self-intersections"));
     if (components_removed) what.push_back("removed " + plural(components_removed, "component", "components"));
     if (holes_filled && !wrap_used) what.push_back("filled " + plural(holes_filled, "hole", "holes"));
     if (union_used) what.push_back("united " + std::to_string(union_operands) + " parts");
+    if (bridges) what.push_back("bridged " + plural(bridges, "gap", "gaps"));
     if (wrap_used) what.push_back(remeshed ? "alpha-wrapped and remeshed" : "alpha-wrapped");
     if (what.empty() && orientation_fixed) what.push_back("reoriented");
     for (size_t i = 0; i < what.size(); ++i) s << (i ? ", " : "") << what[i];
@@ -569,68 +608,98 @@ Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions
       rep.seconds = seconds();
     };
 
-    const bool closed_solid = before.closed() && before.manifold() && before.oriented() && before.components == 1 &&
-                              rep.self_intersections_before == 0;
+    const bool closed_one = before.closed() && before.manifold() && before.oriented() && before.components == 1;
     const double tiny_volume = 1e-9 * diag * diag * diag;
-    if (closed_solid && std::abs(rep.volume_before) > tiny_volume) {
+    if (closed_one && !(std::abs(rep.volume_before) > tiny_volume))
+      throw InputError("the closed surface encloses no volume");
+    // Passing a closed input through, reversed if it is inside out.
+    auto pass_through = [&](const std::string& note) {
       rep.already_watertight = true;
       Mesh mesh = src;
       if (rep.volume_before < 0) {
         flip_faces(mesh);
         rep.orientation_fixed = true;
         rep.steps.push_back("reversed all faces (the surface was inside out)");
-      } else {
-        rep.steps.push_back("already one closed, oriented 2-manifold without self-intersections");
       }
+      rep.steps.push_back(note);
+      rep.self_intersections_after = rep.self_intersections_before;
       commit(std::move(mesh), w.weights);
       return rep;
-    }
-    if (closed_solid) throw InputError("the closed surface encloses no volume");
-
-    // Drop specks; keep at least the largest component.
-    auto comps = component_faces(src.F, src.num_vertices());
-    std::vector<double> comp_area(comps.size());
-    for (size_t c = 0; c < comps.size(); ++c) comp_area[c] = area_of(src.V, src.F, comps[c]);
-    const size_t largest = std::max_element(comp_area.begin(), comp_area.end()) - comp_area.begin();
-    std::vector<int> kept_faces;
-    double removed_area = 0;
-    for (size_t c = 0; c < comps.size(); ++c) {
-      if (c != largest && comp_area[c] < opts.min_component_area_fraction * total_area) {
-        ++rep.components_removed;
-        removed_area += comp_area[c];
-        continue;
-      }
-      kept_faces.insert(kept_faces.end(), comps[c].begin(), comps[c].end());
-    }
-    std::sort(kept_faces.begin(), kept_faces.end());
-    rep.area_removed_fraction = removed_area / total_area;
-    if (rep.components_removed) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "removed %d tiny %s (%.3f%% of the area)", rep.components_removed,
-                    rep.components_removed == 1 ? "component" : "components", 100.0 * rep.area_removed_fraction);
-      rep.steps.push_back(buf);
-    }
-    const Mesh kept = select_mesh(src, kept_faces);
+    };
+    if (closed_one && rep.self_intersections_before == 0)
+      return pass_through("already one closed, oriented 2-manifold without self-intersections");
 
     Candidate result;
     std::string why;
     bool ok = false;
-    if (!opts.force_wrap) {
-      ok = repair_by_filling(kept.V, kept.F, opts, diag, total_area, rep, result, why);
-      if (!ok) {
-        rep.fallback_reason = why;
-        rep.steps.push_back("abandoned filling and union: " + why);
-        rep.union_used = false;
+    Mesh kept;
+    if (closed_one) {
+      // One closed piece that intersects itself: mend the intersections locally when they are
+      // few, else keep it as modelled (wrapping would cost its detail) unless told otherwise.
+      kept = src;
+      if (rep.volume_before < 0) flip_faces(kept);
+      if (rep.self_intersections_before <= opts.max_local_repair_pairs) {
+        result.V = kept.V;
+        result.F = kept.F;
+        ok = remove_self_intersections_locally(result.V, result.F) && is_watertight_solid(result.V, result.F, &why);
+        if (ok) rep.self_intersections_removed = rep.self_intersections_before;
+        if (ok)
+          rep.steps.push_back("removed " + plural(rep.self_intersections_before, "self-intersecting face pair",
+                                                  "self-intersecting face pairs") +
+                              " by local remeshing");
+        else
+          rep.steps.push_back("could not remove the self-intersections locally");
       }
-    } else {
-      rep.fallback_reason = "wrapping was forced";
+      if (!ok && opts.keep_closed_self_intersecting)
+        return pass_through("kept " +
+                            plural(rep.self_intersections_before, "self-intersecting face pair",
+                                   "self-intersecting face pairs") +
+                            " of the closed input as modelled");
     }
+
     if (!ok) {
-      const int target = opts.remesh_target_faces < 0    ? 0
-                         : opts.remesh_target_faces == 0 ? std::max(5000, rep.faces_before)
-                                                         : opts.remesh_target_faces;
-      if (!repair_by_wrapping(kept.V, kept.F, opts, diag, target, rep, result, why))
-        throw std::runtime_error("could not make the surface watertight: " + why);
+      // Drop specks; keep at least the largest component.
+      auto comps = component_faces(src.F, src.num_vertices());
+      std::vector<double> comp_area(comps.size());
+      for (size_t c = 0; c < comps.size(); ++c) comp_area[c] = area_of(src.V, src.F, comps[c]);
+      const size_t largest = std::max_element(comp_area.begin(), comp_area.end()) - comp_area.begin();
+      std::vector<int> kept_faces;
+      double removed_area = 0;
+      for (size_t c = 0; c < comps.size(); ++c) {
+        if (c != largest && comp_area[c] < opts.min_component_area_fraction * total_area) {
+          ++rep.components_removed;
+          removed_area += comp_area[c];
+          continue;
+        }
+        kept_faces.insert(kept_faces.end(), comps[c].begin(), comps[c].end());
+      }
+      std::sort(kept_faces.begin(), kept_faces.end());
+      rep.area_removed_fraction = removed_area / total_area;
+      if (rep.components_removed) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "removed %d tiny %s (%.3f%% of the area)", rep.components_removed,
+                      rep.components_removed == 1 ? "component" : "components", 100.0 * rep.area_removed_fraction);
+        rep.steps.push_back(buf);
+      }
+      kept = select_mesh(src, kept_faces);
+
+      if (!opts.force_wrap) {
+        ok = repair_by_filling(kept.V, kept.F, opts, diag, total_area, rep, result, why);
+        if (!ok) {
+          rep.fallback_reason = why;
+          rep.steps.push_back("abandoned filling and union: " + why);
+          rep.union_used = false;
+        }
+      } else {
+        rep.fallback_reason = "wrapping was forced";
+      }
+      if (!ok) {
+        const int target = opts.remesh_target_faces < 0    ? 0
+                           : opts.remesh_target_faces == 0 ? std::max(5000, rep.faces_before)
+                                                           : opts.remesh_target_faces;
+        if (!repair_by_wrapping(kept.V, kept.F, opts, diag, target, rep, result, why))
+          throw std::runtime_error("could not make the surface watertight: " + why);
+      }
     }
 
     // Carry everything over from the kept part of the input.

@@ -25,6 +25,12 @@ struct WatertightOptions {
   double min_component_area_fraction = 0.005;
   // Holes are triangulated, refined to the surrounding density and faired (C1 membrane).
   bool fair_holes = true;
+  // A closed single piece that intersects itself is mended locally when it has at most this many
+  // intersecting face pairs. Otherwise, or if that fails, it is kept as modelled (and the
+  // report's self_intersections_after says so) unless keep_closed_self_intersecting is false:
+  // then it is repaired like an open mesh, which usually means wrapping.
+  int max_local_repair_pairs = 200;
+  bool keep_closed_self_intersecting = true;
   // Skip the fill-and-union attempt and wrap directly.
   bool force_wrap = false;
   // Parts the union leaves apart are joined by thin prisms across gaps up to this fraction of
@@ -55,6 +61,7 @@ struct WatertightReport {
   int self_intersections_before = 0;  // intersecting face pairs
   double volume_before = 0.0;         // signed; meaningful only for closed inputs
   // What was done.
+  int self_intersections_removed = 0;  // face pairs mended locally on a closed input
   int components_removed = 0;
   double area_removed_fraction = 0.0;
   int holes_filled = 0;
@@ -69,6 +76,7 @@ struct WatertightReport {
   std::string fallback_reason;  // why the light repair was abandoned for the wrap; empty otherwise
   bool uv_transferred = false;  // UVs were re-derived by closest point (false: kept, or none)
   // The result.
+  int self_intersections_after = 0;  // non-zero only for a closed input kept as modelled
   int vertices_after = 0, faces_after = 0;
   int genus_after = -1;
   double volume_after = 0.0;
@@ -97,9 +105,15 @@ struct HoleFilling {
 };
 // Makes the soup (V #V by 3, F #F by 3) an oriented surface (duplicating vertices at non-manifold
 // spots), then closes every boundary cycle with a patch, refined and faired when `fair`.
-// V_out holds the referenced input vertices (duplicated where split) and then the patch vertices.
+// V_out holds only referenced vertices: the input's (duplicated where split) and the patches'.
 // (close_holes_cgal.cpp)
 HoleFilling fill_holes(const MatrixX3d& V, const MatrixX3i& F, bool fair, MatrixX3d& V_out, MatrixX3i& F_out);
+
+// Removes the self-intersections of a closed manifold surface locally: the faces around each one
+// are removed and the hole refilled, growing the region until the patch fits (CGAL's experimental
+// remove_self_intersections; genus kept). Returns false, V and F untouched, when any remain.
+// (close_holes_cgal.cpp)
+bool remove_self_intersections_locally(MatrixX3d& V, MatrixX3i& F);
 
 // Boolean union of closed, outward-oriented solids that do not intersect themselves (they may
 // intersect each other), by corefinement with exact constructions. On failure returns false,

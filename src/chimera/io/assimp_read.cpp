@@ -316,7 +316,7 @@ struct MeshBuild {
 };
 
 void append_instance(MeshBuild& out, const aiMesh* am, const Eigen::Matrix4d& world, SkeletonBuild* sk,
-                     std::vector<bool>& bound, int fallback_joint, const std::string& file) {
+                     std::vector<bool>& bound, int fallback_joint) {
   const int nv = static_cast<int>(am->mNumVertices);
   std::vector<int> tris;
   for (unsigned f = 0; f < am->mNumFaces; ++f) {
@@ -406,7 +406,6 @@ void append_instance(MeshBuild& out, const aiMesh* am, const Eigen::Matrix4d& wo
   // Vertices no bone moves follow their node rigidly (the nearest joint above it).
   for (int v = base; v < out.mesh.num_vertices(); ++v)
     if (out.influences[v].empty()) out.influences[v].push_back({fallback_joint, 1.0});
-  (void)file;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -542,7 +541,7 @@ RiggedModel convert_scene(const aiScene* s, const fs::path& path) {
     for (unsigned i = 0; i < n->mNumMeshes; ++i) {
       if (n->mMeshes[i] >= s->mNumMeshes) throw InputError("node '" + std::string(n->mName.C_Str()) + "' references a missing mesh");
       append_instance(mb, s->mMeshes[n->mMeshes[i]], world, rigged ? &sk : nullptr, bound,
-                      rigged ? nearest_joint(sk, n) : 0, file);
+                      rigged ? nearest_joint(sk, n) : 0);
     }
     for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c], world);
   };
@@ -587,25 +586,35 @@ void reject_unreadable_head(const fs::path& path, const std::string& ext) {
   head.resize(static_cast<size_t>(in.gcount()));
   if (ext == "obj") {
     // The first statement of an OBJ file is a keyword or a comment.
-    const size_t b = head.find_first_not_of(" \t\r\n");
+    const size_t b = head.find_first_not_of(" \t\r\n", head.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0);
     bool keyword = b == std::string::npos;  // blank: the empty-scene check reports it
-    for (const char* k : {"v ", "v\t", "vt", "vn", "vp", "f ", "f\t", "o ", "g ", "s ", "l ", "p ", "#", "mtllib", "usemtl"})
+    for (const char* k : {"v ", "v\t", "vt", "vn", "vp", "f ", "f\t", "fo ", "o ", "g ", "s ", "l ", "p ", "#", "mtllib",
+                          "usemtl", "mg ", "cstype", "deg ", "curv", "surf", "call ", "maplib", "usemap", "\\"})
       if (b != std::string::npos && head.compare(b, std::strlen(k), k) == 0) keyword = true;
     if (!keyword) throw InputError("not an OBJ model (no OBJ statement at the start of the file)");
   }
   // assimp 5.2 loops forever on a PLY header without its end.
-  if (ext == "ply" && head.rfind("ply", 0) == 0 && head.find("end_header") == std::string::npos)
+  if (ext == "ply" && (head.rfind("ply", 0) == 0 || head.rfind("PLY", 0) == 0) && head.find("end_header") == std::string::npos)
     throw InputError("truncated PLY header (no end_header)");
 }
 
-bool has_triangles(const aiScene* s) {
+// Empty string when some face of the scene has three or more corners; else why not.
+std::string lacks_triangles(const aiScene* s) {
+  bool any_face = false;
   for (unsigned i = 0; i < s->mNumMeshes; ++i) {
     const aiMesh* m = s->mMeshes[i];
     if (!m || !m->mFaces) continue;
-    for (unsigned f = 0; f < m->mNumFaces; ++f)
-      if (m->mFaces[f].mNumIndices >= 3) return true;
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      if (m->mFaces[f].mNumIndices >= 3) return "";
+      any_face = true;
+    }
   }
-  return false;
+  return any_face ? "no triangles in the file (only points or lines)" : "no triangles in the file (an empty model, or not a model)";
+}
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
 }
 
 }  // namespace
@@ -621,13 +630,15 @@ Result<RiggedModel> read_with_assimp(const fs::path& path) {
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
     // Read first and post-process after, so that an empty scene gets our message rather than the
     // validator's.
+    const std::string ext = lower_extension(path);
     const aiScene* scene = importer.ReadFile(path.string(), 0);
     if (!scene) {
-      std::string msg = one_line(importer.GetErrorString());
-      throw InputError(msg.empty() ? "assimp could not read the file" : msg);
+      const std::string msg = one_line(importer.GetErrorString());
+      throw InputError("not a valid " + (ext.empty() ? std::string("model") : upper(ext)) + " file" +
+                       (msg.empty() ? std::string() : " (" + msg + ")"));
     }
     if (scene->mNumMeshes == 0 || !scene->mMeshes) throw InputError("no meshes in the file (not a model, or an empty scene)");
-    if (!has_triangles(scene)) throw InputError("no triangles in the file (only points or lines)");
+    if (auto why = lacks_triangles(scene); !why.empty()) throw InputError(why);
     scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
                                          aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
     if (!scene) throw InputError("invalid model data: " + one_line(importer.GetErrorString()));

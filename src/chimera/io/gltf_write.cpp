@@ -129,6 +129,7 @@ tg::Model build(const RiggedModel& m, int max_influences) {
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
   const bool rigged = m.rigged();
   const bool has_uv = mesh.has_uv();
+  if (rigged && m.skeleton.size() > 65535) throw InputError("more joints than 16-bit JOINTS_0 can index");
 
   // Normals per corner: the mesh's own, else area-weighted vertex normals.
   MatrixX3d normal_table;
@@ -260,13 +261,16 @@ tg::Model build(const RiggedModel& m, int max_influences) {
   for (int i = 0; i < nf; ++i) face_new[face_order[i]] = i;
 
   // Images and the textures that materials use.
-  std::vector<int> texture_of(m.images.size(), -1);
+  std::vector<int> texture_of(m.images.size(), -1), image_out(m.images.size(), -1);
   for (size_t i = 0; i < m.images.size(); ++i) {
     const Image& im = m.images[i];
     tg::Image gi;
     gi.name = im.name;
     gi.mimeType = im.mime_type.empty() ? sniff_image_mime(im.bytes.data(), im.bytes.size()) : im.mime_type;
+    // An embedded image must say its type; an untyped blob would make the file invalid.
+    if (gi.mimeType.empty() || im.bytes.empty()) continue;
     gi.bufferView = buf.view(im.bytes.data(), im.bytes.size(), 0);
+    image_out[i] = static_cast<int>(g.images.size());
     g.images.push_back(std::move(gi));
   }
   for (const auto& mat : m.materials) {
@@ -280,7 +284,7 @@ tg::Model build(const RiggedModel& m, int max_influences) {
     pbr.roughnessFactor = std::clamp(mat.roughness, 0.0, 1.0);
     // A texture needs TEXCOORD_0; without UVs the binding would be invalid, so it is left out.
     const int img = mat.base_color_image;
-    if (has_uv && img >= 0 && img < static_cast<int>(m.images.size())) {
+    if (has_uv && img >= 0 && img < static_cast<int>(m.images.size()) && image_out[img] >= 0) {
       if (texture_of[img] < 0) {
         if (g.samplers.empty()) {
           tg::Sampler s;
@@ -291,7 +295,7 @@ tg::Model build(const RiggedModel& m, int max_influences) {
         }
         tg::Texture t;
         t.sampler = 0;
-        t.source = img;
+        t.source = image_out[img];
         g.textures.push_back(t);
         texture_of[img] = static_cast<int>(g.textures.size()) - 1;
       }

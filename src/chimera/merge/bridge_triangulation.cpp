@@ -71,6 +71,7 @@ Status check_loop(const BridgeLoop& L, const char* name) {
 struct CostTables {
   int m = 0, n = 0;
   std::vector<double> cp, cq;
+  // i in [0, m], j in [0, 2n): one subtraction is the modulo.
   double p_cost(int i, int j) const { return cp[static_cast<size_t>(i) * n + (j >= n ? j - n : j)]; }
   double q_cost(int i, int j) const {
     return cq[static_cast<size_t>(i >= m ? i - m : i) * n + (j >= n ? j - n : j)];
@@ -126,9 +127,19 @@ class BandSolver {
 
   // Returns the path cost (inf if the band holds no path) and its extent; steps gets the moves
   // (0: P-succeed, 1: Q-succeed) in order when given.
-  double solve(int s, const std::vector<int>& L, const std::vector<int>& R, PathBand& band,
+  double solve(int s, const std::vector<int>& L_in, const std::vector<int>& R_in, PathBand& band,
                std::vector<std::uint8_t>* steps) {
     const int m = t_.m, n = t_.n;
+    // Columns before s or after s + n are on no path from (0, s) to (m, s + n): drop them (they
+    // would also index the cost tables past a full turn).
+    L_.resize(m + 1);
+    R_.resize(m + 1);
+    for (int i = 0; i <= m; ++i) {
+      L_[i] = std::max(L_in[i], s);
+      R_[i] = std::min(R_in[i], s + n);
+    }
+    const std::vector<int>& L = L_;
+    const std::vector<int>& R = R_;
     off_.resize(m + 2);
     off_[0] = 0;
     for (int i = 0; i <= m; ++i) off_[i + 1] = off_[i] + std::max(0, R[i] - L[i] + 1);
@@ -190,7 +201,7 @@ class BandSolver {
 
  private:
   const CostTables& t_;
-  std::vector<int> off_;
+  std::vector<int> L_, R_, off_;
   std::vector<double> D_;
   std::vector<std::uint8_t> from_;
 };

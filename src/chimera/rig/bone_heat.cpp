@@ -39,15 +39,38 @@ double joint_heat_source(const NearestVisibleBones& nb, const std::vector<BoneSe
   return end > begin ? static_cast<double>(mine) / (end - begin) : 0.0;
 }
 
-std::string check_inputs(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s) {
-  if (V.rows() == 0 || F.rows() == 0) return "the mesh has no faces";
-  if (!V.allFinite()) return "the mesh has a non-finite vertex position";
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= V.rows()) return "face " + std::to_string(f) + " has a vertex index out of range";
-  if (s.empty()) return "the skeleton has no joints";
-  if (const std::string e = validate_skeleton(s); !e.empty()) return e;
-  return "";
+// Baran-Popovic sec. 4, "-Delta w + H w = H p" times the mass matrix: the left side -L + M H,
+// restricted to the region's rows and columns. mh is M H on the region; local maps vertex -> row.
+Eigen::SparseMatrix<double> heat_matrix(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& mh,
+                                        const std::vector<int>& region, const std::vector<int>& local) {
+  const int n = static_cast<int>(region.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(L.nonZeros());
+  for (int i = 0; i < n; ++i) {
+    trip.emplace_back(i, i, mh(i));
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it)
+      if (const int k = local[it.row()]; k >= 0) trip.emplace_back(k, i, -it.value());
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  return A;
+}
+
+// The right side M H p for joint j, plus L_ik w_k for the neighbours k outside the region (their
+// weights fixed at `current`, moved to the right: the Dirichlet boundary). current is null when
+// the region is the whole mesh.
+Eigen::VectorXd heat_rhs(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& mh, const NearestVisibleBones& nb,
+                         const std::vector<BoneSegment>& bones, const std::vector<int>& region,
+                         const std::vector<int>& local, const SkinWeights* current, int j) {
+  const int n = static_cast<int>(region.size());
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    if (const double p = joint_heat_source(nb, bones, i, j); p > 0) b(i) = mh(i) * p;
+    if (!current) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it)
+      if (local[it.row()] < 0) b(i) += it.value() * current->coeff(it.row(), j);
+  }
+  return b;
 }
 
 // The heat solve on `region` (ascending, unique vertex indices) for `joints`, with `current` as the
@@ -104,20 +127,10 @@ Result<SkinWeights> solve_heat(const MatrixX3d& V, const MatrixX3i& F, const Ske
     mh(i) = m * heat_diagonal(std::max(nb.distance(i), min_d), opts.heat_constant);
   }
 
-  // Baran-Popovic eq. "-Delta w + H w = H p", times M: (-L + M H) w = M H p on the region rows.
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(L.nonZeros());
-  for (int i = 0; i < n; ++i) {
-    trip.emplace_back(i, i, mh(i));
-    for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it) {
-      const int k = local[it.row()];
-      if (k >= 0) trip.emplace_back(k, i, -it.value());
-    }
-  }
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(trip.begin(), trip.end());
+  const Eigen::SparseMatrix<double> A = heat_matrix(L, mh, region, local);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
   if (ldlt.info() != Eigen::Success) return internal_error("", "bone heat: the heat system could not be factored");
+  st.factor_nonzeros = ldlt.matrixL().nestedExpression().nonZeros();
   st.factorization_ms = ms_since(t0);
 
   // Boundary vertices: the region's neighbours outside it, whose current weights are fixed.
@@ -128,13 +141,7 @@ Result<SkinWeights> solve_heat(const MatrixX3d& V, const MatrixX3i& F, const Ske
   std::vector<char> solved(nj, 0);
   tbb::parallel_for(0, static_cast<int>(joints.size()), [&](int q) {
     const int j = joints[q];
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n; ++i) {
-      if (const double p = joint_heat_source(nb, bones, i, j); p > 0) b(i) = mh(i) * p;
-      if (everything) continue;
-      for (Eigen::SparseMatrix<double>::InnerIterator it(L, region[i]); it; ++it)
-        if (local[it.row()] < 0) b(i) += it.value() * current->coeff(it.row(), j);
-    }
+    const Eigen::VectorXd b = heat_rhs(L, mh, nb, bones, region, local, current, j);
     if (b.isZero(0.0)) return;  // a joint with no heat source and no boundary heat stays at zero
     solution[j] = ldlt.solve(b);
     solved[j] = 1;
@@ -190,6 +197,20 @@ Result<SkinWeights> solve_heat(const MatrixX3d& V, const MatrixX3i& F, const Ske
 
 }  // namespace
 
+std::string bone_heat_input_problem(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s) {
+  if (V.rows() == 0 || F.rows() == 0) return "the mesh has no faces";
+  if (!V.allFinite()) return "the mesh has a non-finite vertex position";
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= V.rows()) return "face " + std::to_string(f) + " has a vertex index out of range";
+  if (s.empty()) return "the skeleton has no joints";
+  if (const std::string e = validate_skeleton(s); !e.empty()) return e;
+  const MatrixX3d P = bind_joint_positions(s);
+  for (int j = 0; j < s.size(); ++j)
+    if (!P.row(j).allFinite()) return "joint '" + s.joints[j].name + "' has a singular inverse bind matrix";
+  return "";
+}
+
 std::vector<BoneSegment> heat_bone_segments(const Skeleton& s, const RayOccluder& occ, const BoneHeatOptions& opts) {
   std::vector<BoneSegment> bones = bone_segments(s, bind_joint_positions(s), opts.bones);
   const double skip = opts.visibility.ray_offset * occ.scale();
@@ -206,7 +227,7 @@ std::vector<BoneSegment> heat_bone_segments(const Skeleton& s, const RayOccluder
 
 Result<SkinWeights> bone_heat(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s, const BoneHeatOptions& opts,
                               BoneHeatStats* stats, const RayOccluder* occ) {
-  if (const std::string e = check_inputs(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
+  if (const std::string e = bone_heat_input_problem(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
   return unwrap(guard("", [&]() -> Result<SkinWeights> {
     std::vector<int> all(V.rows()), joints(s.size());
     std::iota(all.begin(), all.end(), 0);
@@ -219,7 +240,7 @@ Result<SkinWeights> bone_heat_local(const MatrixX3d& V, const MatrixX3i& F, cons
                                     const SkinWeights& current, const std::vector<int>& region,
                                     const std::vector<int>& joints, const BoneHeatOptions& opts,
                                     BoneHeatStats* stats, const RayOccluder* occ) {
-  if (const std::string e = check_inputs(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
+  if (const std::string e = bone_heat_input_problem(V, F, s); !e.empty()) return bad_input("", "bone heat: " + e);
   if (current.rows() != V.rows() || current.cols() != s.size())
     return bad_input("", "bone heat: the current weights are " + std::to_string(current.rows()) + " by " +
                              std::to_string(current.cols()) + ", not #V by #J");

@@ -3,6 +3,7 @@
 // Automatic skinning weights by bone heat (Baran and Popovic 2007, "Automatic Rigging and Animation
 // of 3D Characters", section 4), full and restricted to a region (the merge's local update).
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "chimera/core/mesh.hpp"
@@ -41,9 +42,14 @@ struct BoneHeatStats {
   long long rays = 0;
   int fallback_vertices = 0;     // vertices that saw no bone and took the nearest one
   int unknowns = 0;              // vertices solved for
+  long long factor_nonzeros = 0; // of the Cholesky factor: its fill-in decides the factorization time
   int solves = 0;
   int max_influences = 0;        // largest row of the result
 };
+
+// Empty when bone heat can run on (V, F, s); otherwise the first problem, one line: no faces,
+// non-finite positions, bad face indices, an empty or invalid skeleton, a singular bind matrix.
+std::string bone_heat_input_problem(const MatrixX3d& V, const MatrixX3i& F, const Skeleton& s);
 
 // The segments bone heat uses for s on the mesh: bone_segments at the bind pose, with leaf segments
 // kept inside the mesh (see leaf_clearance).

@@ -42,6 +42,7 @@ Result<RayOccluder> RayOccluder::build(const MatrixX3d& V, const MatrixX3i& F) {
   RTCDevice device = shared_device();
   if (!device) return internal_error("", "cannot start the Embree ray tracer");
   const int nv = static_cast<int>(V.rows()), nf = static_cast<int>(F.rows());
+  if (!V.allFinite()) return bad_input("", "the mesh has a non-finite vertex position");
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
       if (F(f, k) < 0 || F(f, k) >= nv) return bad_input("", "face " + std::to_string(f) + " has a vertex index out of range");

@@ -88,15 +88,12 @@ Result<DirtyRegion> dirty_region(const MatrixX3d& V, const MatrixX3i& F, const S
                                  const std::vector<int>& seeds, const BoneHeatOptions& heat,
                                  const DirtyRegionOptions& opts, const RayOccluder* shared_occ) {
   const int nv = static_cast<int>(V.rows());
-  if (s.empty()) return bad_input("", "dirty region: the skeleton has no joints");
+  if (const std::string e = bone_heat_input_problem(V, F, s); !e.empty()) return bad_input("", "dirty region: " + e);
   if (W.rows() != nv || W.cols() != s.size())
     return bad_input("", "dirty region: the weights are " + std::to_string(W.rows()) + " by " +
                              std::to_string(W.cols()) + ", not #V by #J");
   for (int v : seeds)
     if (v < 0 || v >= nv) return bad_input("", "dirty region: seed vertex " + std::to_string(v) + " is out of range");
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (F(f, k) < 0 || F(f, k) >= nv) return bad_input("", "dirty region: face " + std::to_string(f) + " has a vertex index out of range");
 
   auto guarded = guard("", [&]() -> Result<DirtyRegion> {
     std::optional<RayOccluder> own_occ;

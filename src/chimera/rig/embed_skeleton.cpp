@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "chimera/core/geometry.hpp"
@@ -168,27 +170,65 @@ double winding_number(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
 
 namespace {
 
-double point_triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  // Ericson, Real-Time Collision Detection, 5.1.5 (closest point on a triangle).
+// Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  if (d1 <= 0 && d2 <= 0) return a;
   const Vec3 bp = p - b;
   const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  if (d3 >= 0 && d4 <= d3) return b;
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ap - ab * (d1 / (d1 - d3))).squaredNorm();
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
   const Vec3 cp = p - c;
   const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  if (d6 >= 0 && d5 <= d6) return c;
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - ac * (d2 / (d2 - d6))).squaredNorm();
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (bp - (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))).squaredNorm();
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double den = 1.0 / (va + vb + vc);
-  const double v = vb * den, w = vc * den;
-  return (ap - ab * v - ac * w).squaredNorm();
+  return a + ab * (vb * den) + ac * (vc * den);
+}
+
+double point_triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (closest_on_triangle(p, a, b, c) - p).squaredNorm();
+}
+
+// Closest point on the mesh to p and the face it lies on.
+std::pair<Vec3, int> closest_point(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
+  double best = kInf;
+  int bf = -1;
+  for (int f = 0; f < F.rows(); ++f) {
+    const double d = point_triangle_distance2(p, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+                                              V.row(F(f, 2)).transpose());
+    if (d < best) best = d, bf = f;
+  }
+  if (bf < 0) return {p, -1};
+  return {closest_on_triangle(p, V.row(F(bf, 0)).transpose(), V.row(F(bf, 1)).transpose(),
+                              V.row(F(bf, 2)).transpose()),
+          bf};
+}
+
+// Distance along the ray o + t d (t > 0) to the first triangle hit (Moller-Trumbore), or inf.
+double ray_hit(const MatrixX3d& V, const MatrixX3i& F, const Vec3& o, const Vec3& d) {
+  double best = kInf;
+  for (int f = 0; f < F.rows(); ++f) {
+    const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+    const Vec3 e1 = b - a, e2 = c - a, pv = d.cross(e2);
+    const double det = e1.dot(pv);
+    if (std::abs(det) < 1e-300) continue;
+    const double inv = 1.0 / det;
+    const Vec3 tv = o - a;
+    const double u = tv.dot(pv) * inv;
+    if (u < 0 || u > 1) continue;
+    const Vec3 qv = tv.cross(e1);
+    const double v = d.dot(qv) * inv;
+    if (v < 0 || u + v > 1) continue;
+    const double t = e2.dot(qv) * inv;
+    if (t > 0 && t < best) best = t;
+  }
+  return best;
 }
 
 }  // namespace
@@ -376,11 +416,12 @@ double unary_penalty(const Problem& p, int rj, int c) {
   if (tj.foot) e += p.o.w_foot * (x.y() - p.s.ymin) / p.H;                  // feet at the bottom
   if (nchildren == 0) e += p.o.w_end * p.s.end_dist[c] / p.H;               // ends at graph ends
   if (nchildren >= 2) e += p.o.w_junction * p.s.junction_dist[c] / p.H;     // branches at junctions
-  // Sided joints on their own side of x = 0 (+X is left), measured against the local thickness
-  // scale so that a joint on the midline of a narrow body is not punished.
+  // Sided joints on their own side of the symmetry plane x = 0 (+X is left), midline joints on it.
   if (tj.position.x() != 0.0) {
     const double side = tj.position.x() > 0 ? 1.0 : -1.0;
-    e += 10.0 * p.o.w_direction * std::pow(std::max(0.0, -side * x.x()) / p.H, 1.0) * 4.0;
+    e += p.o.w_side * std::max(0.0, -side * x.x()) / p.H;
+  } else {
+    e += p.o.w_midline * std::abs(x.x()) / p.H;
   }
   // The template stretched over the bounding box; generous free zone, so that it only breaks ties
   // between otherwise similar embeddings.
@@ -542,6 +583,7 @@ Embedding discrete_embedding(const Problem& p) {
 struct Polyline {
   std::vector<Vec3> pts;
   std::vector<double> s;  // cumulative arc length
+  std::vector<int> degree;  // of each point in the medial graph, pruned branches included
   Vec3 at(double t) const {
     if (pts.size() == 1 || t <= 0) return pts.front();
     if (t >= s.back()) return pts.back();
@@ -567,10 +609,20 @@ double refined_bone_penalty(const TemplateJoint& j, const TemplateJoint& prev, c
   return e;
 }
 
+// Arc length of the first side branch along the path (away from both ends), or -1. Heads sit
+// where the ears, horns or jaw branch off the neck-to-snout path, which matters when the path runs
+// on through a trunk or a beak far beyond the skull.
+double first_junction(const Polyline& path) {
+  const double L = path.s.back();
+  for (size_t k = 1; k + 1 < path.pts.size(); ++k)
+    if (path.degree[k] >= 3 && path.s[k] > 0.1 * L && path.s[k] < 0.9 * L) return path.s[k];
+  return -1.0;
+}
+
 // Chain DP over arc-length samples: joints stay in order along the path (Pinocchio's continuous
 // step optimizes free 3-D positions; restricting them to the medial curve keeps them inside).
 std::vector<Vec3> refine_chain(const SkeletonTemplate& t, const ReducedBone& b, int start_joint,
-                               const Polyline& path, const EmbedOptions& o) {
+                               const Polyline& path, double H, const EmbedOptions& o) {
   const int m = static_cast<int>(b.chain.size());
   std::vector<Vec3> out(m);
   out.back() = path.pts.back();
@@ -580,11 +632,21 @@ std::vector<Vec3> refine_chain(const SkeletonTemplate& t, const ReducedBone& b, 
   const int S = std::max(8, o.samples);
   std::vector<Vec3> xs(S + 1);
   for (int k = 0; k <= S; ++k) xs[k] = path.at(L * k / S);
+  // Per-joint, per-sample terms: the head's pull towards the first side branch.
+  std::vector<std::vector<double>> unary(m, std::vector<double>(S + 1, 0.0));
+  const double tj = first_junction(path);
+  for (int i = 0; i + 1 < m; ++i) {
+    const TemplateJoint& j = t.joints[b.chain[i]];
+    if (j.label != "head" || j.parent < 0 || t.joints[j.parent].label != "neck" || tj < 0) continue;
+    const double sigma = 0.03 * H;
+    for (int k = 0; k <= S; ++k) unary[i][k] = -o.w_head_junction * std::exp(-std::pow((L * k / S - tj) / sigma, 2));
+  }
   // cost[i][k]: best cost of bones up to chain joint i with joint i at sample k.
   std::vector<std::vector<double>> cost(m, std::vector<double>(S + 1, kInf));
   std::vector<std::vector<int>> from(m, std::vector<int>(S + 1, -1));
   const TemplateJoint& j0 = t.joints[start_joint];
-  for (int k = 1; k < S; ++k) cost[0][k] = refined_bone_penalty(t.joints[b.chain[0]], j0, xs[0], xs[k], scale, o);
+  for (int k = 1; k < S; ++k)
+    cost[0][k] = unary[0][k] + refined_bone_penalty(t.joints[b.chain[0]], j0, xs[0], xs[k], scale, o);
   for (int i = 1; i < m; ++i) {
     const TemplateJoint& ji = t.joints[b.chain[i]];
     const TemplateJoint& jp = t.joints[b.chain[i - 1]];
@@ -593,7 +655,7 @@ std::vector<Vec3> refine_chain(const SkeletonTemplate& t, const ReducedBone& b, 
       if (i == m - 1 && k != S) continue;  // the chain's end is fixed
       for (int q = i; q < k; ++q) {
         if (!std::isfinite(cost[i - 1][q])) continue;
-        const double c = cost[i - 1][q] + refined_bone_penalty(ji, jp, xs[q], xs[k], scale, o);
+        const double c = cost[i - 1][q] + unary[i][k] + refined_bone_penalty(ji, jp, xs[q], xs[k], scale, o);
         if (c < cost[i][k]) cost[i][k] = c, from[i][k] = q;
       }
     }
@@ -641,6 +703,15 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
                        " template cannot be embedded in this mesh");
     (void)graph_ends;
     (void)template_ends;
+    if (std::getenv("CHIMERA_DEBUG_PATHS"))
+      for (int rj = 0; rj < static_cast<int>(r.joints.size()); ++rj) {
+        if (e.node[rj] < 0) continue;
+        const int b = r.bone_to[rj];
+        std::fprintf(stderr, "%-12s unary %.3f bone %.3f sym %.3f len %.3f/%.3f\n", t.joints[r.joints[rj]].name.c_str(),
+                     unary_penalty(p, rj, e.node[rj]), b < 0 ? 0.0 : bone_penalty(p, b, e.node[r.bones[b].parent], e.node[rj]),
+                     symmetry_penalty(p, e, rj), b < 0 ? 0.0 : s.d(e.node[r.bones[b].parent], e.node[rj]) / g.height,
+                     b < 0 ? 0.0 : r.bones[b].length);
+      }
 
     // Place every template joint.
     std::vector<Vec3> pos(t.size(), Vec3::Zero());
@@ -659,9 +730,34 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
         if (!pl.pts.empty()) pl.s.push_back(pl.s.back() + (s.P.row(k).transpose() - pl.pts.back()).norm());
         else pl.s.push_back(0.0);
         pl.pts.push_back(s.P.row(k).transpose());
+        pl.degree.push_back(g.degree(s.node[k]));
       }
-      const std::vector<Vec3> xs = refine_chain(t, b, r.joints[b.parent], pl, opts);
+      if (std::getenv("CHIMERA_DEBUG_PATHS")) {
+        std::fprintf(stderr, "bone to %s:\n", t.joints[r.joints[b.child]].name.c_str());
+        int q = 0;
+        for (int k : s.path(u, v))
+          std::fprintf(stderr, "  s=%.3f p=(%.3f %.3f %.3f) r=%.3f deg=%d\n", pl.s[q++], s.P(k, 0), s.P(k, 1), s.P(k, 2),
+                       g.radius[s.node[k]], g.degree(s.node[k]));
+      }
+      const std::vector<Vec3> xs = refine_chain(t, b, r.joints[b.parent], pl, g.height, opts);
       for (size_t i = 0; i < b.chain.size(); ++i) pos[b.chain[i]] = xs[i], placed[b.chain[i]] = true;
+    }
+
+    // A curve-skeleton node can lie just outside a thin, bent part (a tail). Move such joints to
+    // the middle of the chord through the part along the inward normal at their closest point.
+    std::vector<bool> moved(t.size(), false);
+    const Box mbox = bounding_box(V);
+    for (int j = 0; j < t.size(); ++j) {
+      if (!placed[j] || winding_number(V, F, pos[j]) > 0.5) continue;
+      auto [q, f] = closest_point(V, F, pos[j]);
+      if (f < 0) continue;
+      const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
+      const Vec3 n = (b - a).cross(c - a).normalized();  // outward for a consistently oriented mesh
+      const Vec3 o = q - n * (1e-9 * mbox.diagonal());
+      const double hit = ray_hit(V, F, o, -n);
+      if (!std::isfinite(hit)) continue;
+      const Vec3 fixed = o - n * (0.5 * hit);
+      if (winding_number(V, F, fixed) > 0.5) pos[j] = fixed, moved[j] = true;
     }
 
     EmbedResult out;
@@ -686,6 +782,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
       rep.label = jt.label;
       rep.position = pos[j];
       rep.reduced = reduced_flag[j];
+      rep.moved_inside = moved[j];
       out.joints.push_back(rep);
     }
     rebind_to_rest(out.skeleton);

@@ -68,6 +68,9 @@ struct EmbedOptions {
   double w_shared = 6.0;      // length of graph path used by two bones
   double w_prior = 0.5;       // distance from the template position scaled to the bounding box
   double w_detour = 1.0;      // path longer than the straight bone
+  double w_side = 40.0;       // sided joint on the wrong side of x = 0
+  double w_midline = 8.0;     // midline joint off x = 0
+  double w_head_junction = 1.5;  // bonus for the head at the first side branch of its path
   double optional_cost = 3.0; // an optional chain (a tail) costing more than this is dropped
   int candidates = 160;       // graph nodes kept per reduced joint for the search
   int sweeps = 4;             // coordinate-descent sweeps of the discrete refinement
@@ -83,6 +86,7 @@ struct JointReport {
   double distance_to_medial = 0.0;  // to the nearest curve-skeleton edge (the candidate curve)
   double distance_to_surface = 0.0;
   bool reduced = false;             // a branch or end joint placed by the discrete search
+  bool moved_inside = false;        // its candidate was outside; moved to the local chord middle
 };
 
 struct EmbedResult {
