@@ -228,6 +228,15 @@ void BM_RayOccluderBuild_Cylinder20k(benchmark::State& state) {
   }
 }
 
+void BM_CotangentLaplacian_Cylinder20k(benchmark::State& state) {
+  const Case& c = cylinder_case();
+  for (auto _ : state) {
+    auto L = cotangent_laplacian(c.mesh.V, c.mesh.F);
+    auto m = mass_diagonal(c.mesh.V, c.mesh.F);
+    benchmark::DoNotOptimize(L.nonZeros() + m.size());
+  }
+}
+
 // The factorization choice: -L + M H on the cylinder, with d = the radius everywhere.
 template <class Solver>
 void BM_Factor_Cylinder20k(benchmark::State& state) {
@@ -250,6 +259,7 @@ void BM_FactorLLT_Cylinder20k(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_CotangentLaplacian_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FactorLDLT_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_FactorLLT_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_RayOccluderBuild_Cylinder20k)->Unit(benchmark::kMillisecond)->MinTime(1.0);

@@ -451,6 +451,30 @@ TEST(GltfRead, InterpolationModesAreKept) {
   EXPECT_NEAR(pose[0].t.z(), 0.0, 1e-12);
 }
 
+TEST(GltfRead, CubicSplineTracksRoundTrip) {
+  TempDir tmp;
+  Doc d = skinned_tetrahedron();
+  // Rotation keys with in/out tangents: (in, value, out) per key.
+  const float s = std::sqrt(0.5f);
+  const int out = d.accessor(std::vector<float>{0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0.5f, 0,
+                                                0, 0, 0.5f, 0, 0, 0, s, s, 0, 0, 0, 0},
+                             kFloat, "VEC4", 4);
+  d.j["animations"][0]["samplers"][0]["output"] = out;
+  d.j["animations"][0]["samplers"][0]["interpolation"] = "CUBICSPLINE";
+  write_bytes(tmp / "cubic.glb", d.glb());
+  const RiggedModel a = load_ok(tmp / "cubic.glb");
+  ASSERT_EQ(a.clips.size(), 1u);
+  const int child = a.skeleton.find("child");
+  const JointAnimation* ch = nullptr;
+  for (const auto& c : a.clips[0].channels)
+    if (c.joint == child) ch = &c;
+  ASSERT_NE(ch, nullptr);
+  EXPECT_EQ(ch->rotation.interpolation, Interpolation::CubicSpline);
+  EXPECT_EQ(ch->rotation.values.size(), 6u);
+  ASSERT_TRUE(io::write_glb(a, tmp / "again.glb", 4, true).ok());
+  expect_same_model(a, load_ok(tmp / "again.glb"));
+}
+
 TEST(GltfRead, NonJointAncestorsFoldIntoTheRootJoint) {
   TempDir tmp;
   TetOptions o;

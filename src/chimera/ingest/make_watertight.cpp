@@ -688,7 +688,6 @@ Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions
         if (!ok) {
           rep.fallback_reason = why;
           rep.steps.push_back("abandoned filling and union: " + why);
-          rep.union_used = false;
         }
       } else {
         rep.fallback_reason = "wrapping was forced";

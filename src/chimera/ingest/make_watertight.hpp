@@ -3,13 +3,15 @@
 // Ingest step 1: turn a character's surface into one closed, oriented, single-component 2-manifold
 // without self-intersections, the kind of solid that segmentation, merging and printing assume.
 //
-// The repair is as light as the input allows. A watertight input passes through untouched. An open
-// or multi-part one loses its specks, has its holes filled (refined and faired), its parts oriented
-// outwards and united into one solid by a corefinement boolean. Where that cannot work (parts that
-// intersect themselves, non-manifold pieces, a failed union, shells that stay apart) the whole
-// surface is remeshed as a solid by alpha wrapping. Skin weights, UVs, normals, colours and
-// materials are carried onto every new or moved vertex from the input by closest-point
-// interpolation.
+// The repair is as light as the input allows. A watertight input passes through untouched. A
+// closed single piece that intersects itself is mended locally when the intersections are few, and
+// otherwise kept as modelled, with the count reported (wrapping it would cost its detail). An open
+// or multi-part input loses its specks, has its holes filled (refined and faired) and its parts
+// oriented outwards and united into one solid: by a corefinement boolean, or by autorefinement
+// when parts intersect themselves; parts modelled with a narrow gap between them are joined by thin
+// prisms. Where all that fails (a part stays far apart, CGAL gives up or loses the shape) the
+// whole surface is remeshed as a solid by alpha wrapping. Skin weights, UVs, normals, colours and
+// materials are carried onto the result from the input by closest-point interpolation.
 #include <string>
 #include <vector>
 
@@ -38,7 +40,8 @@ struct WatertightOptions {
   double max_bridge_gap_fraction = 0.01;
   double bridge_radius_fraction = 0.003;
   // Alpha wrapping: carving-ball size and offset as fractions 1/ratio of the bounding-box diagonal.
-  // diag/60 keeps fingers and ears of a 5k-triangle character and runs in about a second here.
+  // diag/60 takes about 1 s of CPU on snoutx10k (diag/100: 2.3 s); gaps narrower than alpha,
+  // such as between fingers, get filled, and the surface moves out by the offset.
   double wrap_alpha_ratio = 60.0;
   double wrap_offset_ratio = 1500.0;
   // When the wrap leaves several shells, it is retried with alpha multiplied by this, at most

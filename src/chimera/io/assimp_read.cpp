@@ -5,7 +5,8 @@
 // declared axes to +Y up. Static meshes have their node's world transform baked in. For a skinned
 // mesh on node M, assimp's aiBone::mOffsetMatrix O maps mesh space to bone space, so our
 // inverse bind (model space -> joint space) is O * M^-1, and the vertices are stored as M * p: then
-// G * IB * V = G * O * p, exactly the pose assimp's own skinning gives.
+// G * IB * V = G * O * p, exactly the pose assimp's own skinning gives. Meshes without bones in a
+// rigged file, and vertices no bone weights, follow the nearest joint above their node rigidly.
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -292,8 +293,9 @@ SkeletonBuild build_skeleton(const aiScene* s, const Eigen::Matrix4d& axes) {
   // Names must be unique: suffix repeats (channels and bones resolve to the first of a name).
   std::set<std::string> names;
   for (auto& j : b.skeleton.joints) {
-    std::string n = j.name.empty() ? "joint" : j.name;
-    for (int k = 2; !names.insert(n).second; ++k) n = j.name + "." + std::to_string(k);
+    const std::string base = j.name.empty() ? "joint" : j.name;
+    std::string n = base;
+    for (int k = 2; !names.insert(n).second; ++k) n = base + "." + std::to_string(k);
     j.name = n;
   }
   // Until a bone sets it, a joint's inverse bind is its rest pose's.

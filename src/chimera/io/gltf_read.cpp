@@ -129,12 +129,10 @@ std::string first_line(std::string s) {
 tg::Model load_with_tinygltf(const fs::path& path, const std::vector<std::uint8_t>& bytes, bool binary) {
   if (bytes.size() > 0xFFFFFFF0u) fail("file is larger than 4 GB, the glTF limit");
   const fs::path base = path.parent_path();
-  if (binary) {
-    precheck_json(check_glb_container(bytes), base);
-  } else {
-    size_t skip = bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF ? 3 : 0;
-    precheck_json(std::string(bytes.begin() + static_cast<long>(skip), bytes.end()), base);
-  }
+  // A .gltf may start with a byte-order mark, which tinygltf's JSON parser rejects.
+  const size_t skip = !binary && bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF ? 3 : 0;
+  precheck_json(binary ? check_glb_container(bytes) : std::string(bytes.begin() + static_cast<long>(skip), bytes.end()),
+                base);
   tg::TinyGLTF loader;
   loader.SetImageLoader(&keep_encoded_image, nullptr);
   tg::Model g;
@@ -144,7 +142,6 @@ tg::Model load_with_tinygltf(const fs::path& path, const std::vector<std::uint8_
     ok = loader.LoadBinaryFromMemory(&g, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()),
                                      base.string());
   } else {
-    const size_t skip = bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF ? 3 : 0;
     ok = loader.LoadASCIIFromString(&g, &err, &warn, reinterpret_cast<const char*>(bytes.data()) + skip,
                                     static_cast<unsigned>(bytes.size() - skip), base.string());
   }
@@ -247,10 +244,9 @@ Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
   if (a.count > (1u << 28)) fail(name + " has too many elements (" + std::to_string(a.count) + ")");
   d.count = static_cast<int>(a.count);
   d.v.assign(a.count * d.comps, 0.0);
-  auto read_into = [&](const unsigned char* base, size_t stride, int row) {
+  auto read_into = [&](const unsigned char* element, int row) {
     for (int c = 0; c < d.comps; ++c)
-      d.v[static_cast<size_t>(row) * d.comps + c] = read_component(base + c * csize, a.componentType, a.normalized);
-    (void)stride;
+      d.v[static_cast<size_t>(row) * d.comps + c] = read_component(element + c * csize, a.componentType, a.normalized);
   };
   if (a.bufferView >= 0 && a.count > 0) {
     size_t len = 0;
@@ -261,7 +257,7 @@ Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
     if (need > len)
       fail(name + " reads past the end of bufferView " + std::to_string(a.bufferView) + " (" + std::to_string(need) +
            " > " + std::to_string(len) + " bytes)");
-    for (int i = 0; i < d.count; ++i) read_into(base + a.byteOffset + static_cast<size_t>(i) * stride, stride, i);
+    for (int i = 0; i < d.count; ++i) read_into(base + a.byteOffset + static_cast<size_t>(i) * stride, i);
   }
   if (a.sparse.isSparse) {
     const int n = a.sparse.count;
@@ -281,7 +277,7 @@ Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
     for (int k = 0; k < n; ++k) {
       const double at = read_component(ib + a.sparse.indices.byteOffset + k * isize, itype, false);
       if (at >= d.count) fail(name + " has a sparse index out of range");
-      read_into(vb + a.sparse.values.byteOffset + k * elem, elem, static_cast<int>(at));
+      read_into(vb + a.sparse.values.byteOffset + k * elem, static_cast<int>(at));
     }
   }
   if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)

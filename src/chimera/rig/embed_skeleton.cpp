@@ -748,7 +748,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
     std::vector<bool> moved(t.size(), false);
     const Box mbox = bounding_box(V);
     for (int j = 0; j < t.size(); ++j) {
-      if (!placed[j] || winding_number(V, F, pos[j]) > 0.5) continue;
+      if (!opts.report || !placed[j] || winding_number(V, F, pos[j]) > 0.5) continue;
       auto [q, f] = closest_point(V, F, pos[j]);
       if (f < 0) continue;
       const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
@@ -789,6 +789,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
 
     // Report: inside or not, and how far from the candidate curve and the surface.
     for (JointReport& rep : out.joints) {
+      if (!opts.report) break;
       rep.winding_number = winding_number(V, F, rep.position);
       rep.inside = rep.winding_number > 0.5;
       rep.distance_to_surface = distance_to_mesh(V, F, rep.position);

@@ -75,6 +75,9 @@ struct EmbedOptions {
   int candidates = 160;       // graph nodes kept per reduced joint for the search
   int sweeps = 4;             // coordinate-descent sweeps of the discrete refinement
   int samples = 64;           // arc-length samples per chain in the continuous refinement
+  // Compute the per-joint report and move joints found outside the mesh inside (the part that
+  // costs O(#F) per joint); guess_class turns it off to compare templates by cost alone.
+  bool report = true;
 };
 
 struct JointReport {
