@@ -44,6 +44,12 @@ double joint_heat_source(const NearestVisibleBones& nb, const std::vector<BoneSe
 Eigen::SparseMatrix<double> heat_matrix(const Eigen::SparseMatrix<double>& L, const Eigen::VectorXd& mh,
                                         const std::vector<int>& region, const std::vector<int>& local) {
   const int n = static_cast<int>(region.size());
+  if (n == L.rows()) {
+    // The whole mesh (region is then 0 .. n-1): L already holds every diagonal entry.
+    Eigen::SparseMatrix<double> A = -L;
+    for (int i = 0; i < n; ++i) A.coeffRef(i, i) += mh(i);
+    return A;
+  }
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(L.nonZeros());
   for (int i = 0; i < n; ++i) {
