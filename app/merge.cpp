@@ -63,6 +63,8 @@ nlohmann::json step_json(const PartMergeStep& s) {
       {"seam", quality_json(s.seam)},
       {"refined", s.refined},
       {"smoothed", s.smoothed},
+      {"warped", s.warped},
+      {"band_edges", s.max_band},
       {"weights",
        {{"seed_vertices", r.seed_vertices},
         {"dirty_vertices", r.dirty_vertices},

@@ -67,12 +67,13 @@ void print_steps(const std::string& name, const PartMergeResult& r) {
     std::printf(
         "[%s] %s %s%s: loops %d/%d, seam %d faces min %.1f deg mean E_r %.3f | naive %.1f deg %.3f (%d "
         "intersecting) | ms remove %.1f place %.1f hole %.1f surface %.1f skeleton %.2f weights %.1f total %.1f | "
-        "region %d\n",
+        "region %d | band %.1f edges%s\n",
         name.c_str(), s.part_label.c_str(), s.onto_label.empty() ? "at " : "onto ",
         s.onto_label.empty() ? s.at_joint.c_str() : s.onto_label.c_str(), s.main_loop_vertices, s.part_loop_vertices,
         s.seam.faces, s.seam.min_angle_deg, s.seam.mean_regularity, s.naive_seam.min_angle_deg,
         s.naive_seam.mean_regularity, s.naive_intersections, s.remove_ms, s.place_ms, s.hole_ms, m.surface_ms,
-        m.skeleton_ms, m.carry_ms + m.occluder_ms + m.dirty_ms + m.heat_ms, m.total_ms, m.region_vertices);
+        m.skeleton_ms, m.carry_ms + m.occluder_ms + m.dirty_ms + m.heat_ms, m.total_ms, m.region_vertices, s.max_band,
+        s.warped ? ", warped" : "");
   }
 }
 
@@ -155,9 +156,13 @@ TEST(MergeReal, ManTorsoOntoElephantCentaur) {
   auto r = merge_part(elephant, man, "torso", o);
   ASSERT_TRUE(r.ok()) << r.error().what();
   ASSERT_EQ(r->steps.size(), 1u);
-  // Refinement folds this fan of a seam (70 against 167 loop vertices), but smoothing in a smaller
-  // step must survive the self-intersection test rather than be dropped with it.
+  // The slanted oval neck against the man's waist leaves a band about 9 edges wide: bridged as
+  // placed it is all slivers (min angle 0.05 degrees, 0.09 smoothed; refinement folds it). The
+  // part's loop warped onto main's (warp_loop) narrows the band to the gap: 5.7 degrees, mean E_r
+  // 0.36 against 0.68.
   EXPECT_TRUE(r->steps[0].smoothed);
+  EXPECT_GT(r->steps[0].seam.min_angle_deg, 3.0);
+  EXPECT_LT(r->steps[0].seam.mean_regularity, 0.5);
   // The torso came with its arms and head.
   EXPECT_FALSE(find_parts(r->model.meta, "arm").empty()) << labels(r->model);
   EXPECT_FALSE(find_parts(r->model.meta, "head").empty()) << labels(r->model);

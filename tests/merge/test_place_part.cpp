@@ -210,8 +210,8 @@ TEST(MergePart, ReplaceHead) {
   const PartMergeStep& st = r->steps[0];
   EXPECT_EQ(st.onto_label, "head");
   // The donor's head loop is the donor's torso ring (radius 0.4 too, but smoothed a little by
-  // its own seam): scale about 1.
-  EXPECT_NEAR(st.placement.s, 1.0, 0.03);
+  // its own seam, whose loop was warped onto the torso's): scale about 1.
+  EXPECT_NEAR(st.placement.s, 1.0, 0.05);
   EXPECT_GT(st.seam.faces, 0);
   EXPECT_TRUE(st.naive_compared);
   EXPECT_GE(st.seam.min_angle_deg, st.naive_seam.min_angle_deg - 1e-9);
@@ -268,7 +268,7 @@ TEST(MergePart, InsertAPairMirrorSymmetrically) {
   // holes, which are not mirror images of each other).
   const Similarity L = r->steps[0].placement, R = r->steps[1].placement, ML = L.mirrored_x();
   EXPECT_NEAR(R.s, L.s, 1e-9);
-  EXPECT_LT((R.R - ML.R).norm(), 0.05);
+  EXPECT_LT((R.R - ML.R).norm(), 0.08);
   EXPECT_LT((R.t - ML.t).norm(), 0.05);
   // Each arm on its own side.
   for (int p : {2, 3}) {

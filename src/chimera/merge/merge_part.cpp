@@ -275,6 +275,8 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
     step.seam = r.surface.quality;
     step.refined = r.surface.refined;
     step.smoothed = r.surface.smoothed;
+    step.warped = r.surface.warped;
+    step.max_band = r.surface.max_band;
     if (r.skeleton.attach_joint >= 0) step.attach_joint = r.model.skeleton.joints[r.skeleton.attach_joint].name;
     step.split_bone = r.skeleton.inserted_joint >= 0;
 

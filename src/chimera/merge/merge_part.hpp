@@ -67,6 +67,8 @@ struct PartMergeStep {
   MergeReport report;
   SeamQuality seam;
   bool refined = false, smoothed = false;
+  bool warped = false;    // the part's loop was warped onto main's (SurfaceMerge::warped)
+  double max_band = 0.0;  // loop-to-loop band width in mean edges, when the warp was tried
   bool naive_compared = false;
   SeamQuality naive_seam;
   int naive_intersections = 0;

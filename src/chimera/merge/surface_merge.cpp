@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/merge/surface_merge.hpp"
+#include "chimera/merge/warp_loop.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -164,6 +165,20 @@ int corner_of(const MatrixX3i& F, int f, int v) {
   return 0;
 }
 
+// Slivers first: the larger smallest angle wins unless both are at least 10 degrees, then the
+// lower mean E_r.
+bool better_seam(const SeamQuality& a, const SeamQuality& b) {
+  if (a.min_angle_deg < 10.0 || b.min_angle_deg < 10.0) return a.min_angle_deg > b.min_angle_deg;
+  return a.mean_regularity < b.mean_regularity;
+}
+
+// Bridges main's loop to the part as given (already shifted or warped; `warped` lists the merged
+// vertices the warp moved, checked for intersections like the smoothed ones), then refines and
+// smooths with fallbacks.
+Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>& mloop, const Mesh& moved_part,
+                                       const std::vector<int>& ploop, const SurfaceMergeOptions& opts, bool naive,
+                                       SurfaceMerge out, const std::vector<int>& warped);
+
 Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_loop_in, const Mesh& part,
                                 const std::vector<int>& part_loop_in, const SurfaceMergeOptions& opts, bool naive) {
   if (auto e = validate_mesh(main); !e.empty()) return bad_input("", "main mesh: " + e);
@@ -188,9 +203,40 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   out.main_loop = mloop;
   out.part_loop = ploop;
   out.part_shift = gap_shift(pp, mp, opts.gap * 0.5 * (mp.mean_edge_length + pp.mean_edge_length));
-  Mesh moved_part = part;
-  moved_part.V.rowwise() += out.part_shift.transpose();
+  Mesh shifted_part = part;
+  shifted_part.V.rowwise() += out.part_shift.transpose();
+  const int nvm = main.num_vertices();
+  if (!naive && opts.warp) {
+    MatrixX3d main_points(mloop.size(), 3);
+    for (size_t i = 0; i < mloop.size(); ++i) main_points.row(i) = main.V.row(mloop[i]);
+    const double mean_edge = 0.5 * (mp.mean_edge_length + pp.mean_edge_length);
+    const LoopWarp warp = warp_loop(part.V, part.F, ploop, main_points, opts.gap * mean_edge * pp.normal, mean_edge,
+                                    opts.warp_options);
+    if (warp.applied) {
+      Mesh warped = part;
+      for (size_t r = 0; r < warp.moved.size(); ++r) warped.V.row(warp.moved[r]) += warp.displacement.row(r);
+      std::vector<int> moved(warp.moved.size());
+      for (size_t r = 0; r < warp.moved.size(); ++r) moved[r] = nvm + warp.moved[r];
+      auto r = bridge_and_refine(main, mloop, warped, ploop, opts, naive, out, moved);
+      auto plain = bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
+      // A warp that folds the part or makes it meet main is dropped, not reported: the unwarped
+      // bridge may still be valid. Where both work, a wide band that refinement could grade
+      // (a round tube over an oval) may still come out better unwarped.
+      if (r && (!plain || better_seam(r->quality, plain->quality))) {
+        r->warped = true;
+        r->max_band = warp.max_band;
+        return r;
+      }
+      if (plain) plain->max_band = warp.max_band;
+      return plain;
+    }
+  }
+  return bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
+}
 
+Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>& mloop, const Mesh& moved_part,
+                                       const std::vector<int>& ploop, const SurfaceMergeOptions& opts, bool naive,
+                                       SurfaceMerge out, const std::vector<int>& warped) {
   auto P = make_bridge_loop(main.V, main.F, mloop);
   if (!P) return bad_input("", "main " + P.error().message);
   auto Q = make_bridge_loop(moved_part.V, moved_part.F, ploop);
@@ -198,7 +244,7 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   auto bridge = naive ? naive_zip_bridge(*P, *Q, opts.bridge) : bridge_triangulation(*P, *Q, opts.bridge);
   if (!bridge) return bridge.error();
 
-  const int nvm = main.num_vertices(), nfm = main.num_faces(), nfp = part.num_faces();
+  const int nvm = main.num_vertices(), nfm = main.num_faces(), nfp = moved_part.num_faces();
   const int m = P->size();
   Mesh merged = main;
   append_mesh(merged, moved_part);
@@ -244,10 +290,14 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
     bool refine, smooth;
     double step;  // scale of SeamSmoothingOptions::lambda and mu
   };
+  // A warped band is about a gap wide while main's loop edges may be several times longer: there
+  // refinement cannot shorten the loop edges it may not touch and only fans out needles from
+  // their ends (1896 splits, most faces degenerate, on the centaur), so it is left out.
   std::vector<Level> levels;
+  const bool refine_ok = opts.refine && warped.empty();
   if (!naive) {
-    if (opts.refine && opts.smooth) levels.push_back({true, true, 1.0});
-    if (opts.refine) levels.push_back({true, false, 1.0});
+    if (refine_ok && opts.smooth) levels.push_back({true, true, 1.0});
+    if (refine_ok) levels.push_back({true, false, 1.0});
     if (opts.smooth)
       for (double step : {1.0, 0.4, 0.2}) levels.push_back({false, true, step});
   }
@@ -265,6 +315,11 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
       so.lambda *= step;
       so.mu *= step;
       moved = smooth_seam(mesh.V, mesh.F, seam, so);
+    }
+    if (!warped.empty()) {
+      moved.insert(moved.end(), warped.begin(), warped.end());
+      std::sort(moved.begin(), moved.end());
+      moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
     }
     IntersectionReport found;
     if (opts.check_intersections) {
@@ -292,8 +347,8 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
     out.bridge_triangles = nb;
     out.main_to_merged.resize(nvm);
     for (int v = 0; v < nvm; ++v) out.main_to_merged[v] = v;
-    out.part_to_merged.resize(part.num_vertices());
-    for (int v = 0; v < part.num_vertices(); ++v) out.part_to_merged[v] = nvm + v;
+    out.part_to_merged.resize(moved_part.num_vertices());
+    for (int v = 0; v < moved_part.num_vertices(); ++v) out.part_to_merged[v] = nvm + v;
     return out;
   }
   return bad_input("", "the bridge self-intersects at the seam (faces " + std::to_string(last.example.first) +

@@ -10,6 +10,7 @@
 #include "chimera/core/status.hpp"
 #include "chimera/merge/bridge_triangulation.hpp"
 #include "chimera/merge/seam_smoothing.hpp"
+#include "chimera/merge/warp_loop.hpp"
 
 namespace chimera {
 
@@ -33,6 +34,12 @@ struct SurfaceMergeOptions {
   // Test the seam (and the part against the main body) for self-intersections. When smoothing or
   // refinement makes the seam intersect, the merge falls back to less of them before failing.
   bool check_intersections = true;
+  // Move the part's loop onto main's (a gap in front of it) when the band between them is wide,
+  // fading over the part (warp_loop.hpp). Ours. The merge is then also made unwarped and the
+  // better seam kept (fewer slivers, then lower mean E_r): refinement grades some wide bands well
+  // (a round tube over an oval, 6.7 edges) and folds others (the centaur's, 7.1 edges).
+  bool warp = true;
+  LoopWarpOptions warp_options;
 };
 
 struct SurfaceMerge {
@@ -52,6 +59,8 @@ struct SurfaceMerge {
   int bridge_triangles = 0;  // before refinement (m + n)
   bool refined = false;
   bool smoothed = false;
+  bool warped = false;    // the part's loop was warped onto main's (moved_vertices include it)
+  double max_band = 0.0;  // widest loop-to-loop distance, in mean edges, when the warp was tried
   int seam_intersections = 0;  // seam face pairs found intersecting (only naive_zip returns > 0)
   SeamQuality quality;
 };
