@@ -37,6 +37,9 @@ find_package(GTest REQUIRED)
 find_package(embree 3.13 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)
+# Evolve thumbnails: off-screen software GL and PNG encoding.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
 # One library, its sources grouped by pipeline stage: src/chimera/<stage>/*.cpp.
 file(GLOB_RECURSE CHIMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/chimera/*.cpp)
@@ -46,13 +49,15 @@ target_include_directories(chimera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(chimera_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera_lib
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree)
+  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree PkgConfig::OSMESA PkgConfig::LIBPNG)
 
 # The command-line program.
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
 add_executable(chimera ${APP_SOURCES})
 target_compile_options(chimera PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera PRIVATE chimera_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+# three.js for the evolve gallery's 3D view, copied next to the gallery at write time (no CDN).
+target_compile_definitions(chimera PRIVATE CHIMERA_THREE_DIR="${CMAKE_SOURCE_DIR}/tests/external/node_modules/three")
 
 enable_testing()
 add_subdirectory(tests)

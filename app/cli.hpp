@@ -67,4 +67,18 @@ struct RepoArgs {
 };
 int run_repo(const RepoArgs& a);
 
+struct EvolveArgs {
+  std::string repo;           // --repo DIR (a new run)
+  std::string from;           // --from A,B,C: entry names, case and '_' insensitive
+  std::string out;            // --out DIR (a new run)
+  std::string continue_dir;   // --continue DIR (a run to extend)
+  std::string select;         // --select 3,7: suggestion ids from the gallery / lineage.json
+  int generations = 1;
+  int count = 12;
+  unsigned long long seed = 1;
+  int threads = 2;
+  bool json = false;
+};
+int run_evolve(const EvolveArgs& a);
+
 }  // namespace chimera::app

@@ -54,6 +54,24 @@ int main(int argc, char** argv) {
   cm->add_option("--out", merge.out, "Output file (.glb)")->required();
   cm->add_flag("--json", merge.json, "Print the merge report, seam quality and counts as JSON");
 
+  EvolveArgs evolve;
+  auto* ce = app.add_subcommand("evolve",
+                                "Evolve a set of repository entries into galleries of new rigged creatures "
+                                "(replace, increase, combine, insert), or continue a run from selected suggestions");
+  auto* e_repo = ce->add_option("--repo", evolve.repo, "Repository directory (a new run)");
+  auto* e_from = ce->add_option("--from", evolve.from, "Initial set: entry names, comma separated (a new run)");
+  auto* e_out = ce->add_option("--out", evolve.out, "Output directory, must not exist yet (a new run)");
+  auto* e_cont = ce->add_option("--continue", evolve.continue_dir, "Continue the run in this output directory");
+  ce->add_option("--select", evolve.select, "With --continue: ids of the suggestions you like, comma separated")
+      ->needs(e_cont);
+  ce->add_option("--generations", evolve.generations, "Generations to evolve (default 1)")->check(CLI::Range(1, 1000));
+  ce->add_option("--count", evolve.count, "Suggestions per generation (default 12)")->check(CLI::Range(1, 1000));
+  ce->add_option("--seed", evolve.seed, "Random seed; the same seed gives the same files (default 1)");
+  ce->add_option("--threads", evolve.threads, "Merges run in parallel on this many threads (default 2)")
+      ->check(CLI::Range(1, 64));
+  ce->add_flag("--json", evolve.json, "Print the summary as JSON");
+  e_cont->excludes(e_repo)->excludes(e_from)->excludes(e_out);
+
   IngestArgs ingest;
   auto* cg = app.add_subcommand("ingest",
                                 "Process characters into a repository: watertight, normalized, rigged, labelled, "
@@ -103,6 +121,7 @@ int main(int argc, char** argv) {
     if (*cc) return run_convert(convert);
     if (*cm) return run_merge(merge);
     if (*cg) return run_ingest(ingest);
+    if (*ce) return run_evolve(evolve);
     if (*cr) {
       for (auto* sc : {crl, crs, crm, crv})
         if (*sc) repo_args.command = sc->get_name();
