@@ -21,8 +21,8 @@ Result<ToolResult> combine_bodies(const RiggedModel& lower, const RiggedModel& u
   auto r = merge_part(lower, upper, "torso", o);
   if (!r) return r.error();
   ToolResult out{std::move(r->model), "combine", {"torso"}, "torso of " + upper.meta.name + " onto " + onto};
+  if (Status s = check_tool_result(out.model, &lower.mesh); !s) return s.error();
   rest_on_ground(out.model);
-  if (Status s = check_tool_result(out.model); !s) return s.error();
   return out;
 }
 

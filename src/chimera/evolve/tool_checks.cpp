@@ -2,6 +2,7 @@
 #include "chimera/evolve/tool_checks.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/self_intersection.hpp"
@@ -64,7 +65,21 @@ void rest_on_ground(RiggedModel& m) {
   transform_model(m, 1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -y, 0));
 }
 
-Status check_tool_result(const RiggedModel& m) {
+std::vector<int> changed_faces(const Mesh& before, const Mesh& after) {
+  std::vector<std::array<double, 3>> known(before.num_vertices());
+  for (int v = 0; v < before.num_vertices(); ++v) known[v] = {before.V(v, 0), before.V(v, 1), before.V(v, 2)};
+  std::sort(known.begin(), known.end());
+  std::vector<char> moved(after.num_vertices());
+  for (int v = 0; v < after.num_vertices(); ++v)
+    moved[v] = !std::binary_search(known.begin(), known.end(),
+                                   std::array<double, 3>{after.V(v, 0), after.V(v, 1), after.V(v, 2)});
+  std::vector<int> out;
+  for (int f = 0; f < after.num_faces(); ++f)
+    if (moved[after.F(f, 0)] || moved[after.F(f, 1)] || moved[after.F(f, 2)]) out.push_back(f);
+  return out;
+}
+
+Status check_tool_result(const RiggedModel& m, const Mesh* before) {
   if (std::string p = validate_model(m); !p.empty()) return bad_input("", "invalid result: " + p);
   if (!m.rigged()) return bad_input("", "result has no skeleton");
   const TopologyReport t = analyze_topology(m.mesh.F, m.mesh.num_vertices());
@@ -74,7 +89,8 @@ Status check_tool_result(const RiggedModel& m) {
                              std::to_string(t.nonmanifold_edges + t.nonmanifold_vertices) + " non-manifold)");
   if (m.weights.rows() != m.mesh.num_vertices()) return bad_input("", "result weights have the wrong size");
   if (std::string w = validate_weights(m.weights); !w.empty()) return bad_input("", "result weights: " + w);
-  const auto hits = self_intersecting_faces(m.mesh.V, m.mesh.F, 1);
+  const auto hits = before ? self_intersecting_faces(m.mesh.V, m.mesh.F, changed_faces(*before, m.mesh), 1)
+                           : self_intersecting_faces(m.mesh.V, m.mesh.F, 1);
   if (!hits.empty())
     return bad_input("", "parts intersect each other (faces " + std::to_string(hits[0].first) + " and " +
                              std::to_string(hits[0].second) + ")");

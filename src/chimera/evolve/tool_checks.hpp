@@ -46,8 +46,14 @@ std::string transplant_problem(const RiggedModel& m, int p, const ToolOptions& o
 // Moves m so that it rests on y = 0 (the canonical frame), as a merge can lower or raise it.
 void rest_on_ground(RiggedModel& m);
 
+// Faces of `after` with a vertex whose position (bit for bit) is not a vertex of `before`: what a
+// merge added or moved. A merge keeps main's untouched vertices exactly where they were.
+std::vector<int> changed_faces(const Mesh& before, const Mesh& after);
+
 // OK when m is one closed, oriented 2-manifold without self-intersections (no part intersects
 // another), rigged, with weights >= 0 summing to 1 on every vertex; else BadInput with the reason.
-Status check_tool_result(const RiggedModel& m);
+// With `before` (the shape the tool started from, itself free of self-intersections, in the same
+// place), only pairs with a changed face are tested: the same answer at a fraction of the cost.
+Status check_tool_result(const RiggedModel& m, const Mesh* before = nullptr);
 
 }  // namespace chimera
