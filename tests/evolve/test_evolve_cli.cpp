@@ -99,6 +99,7 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
   std::set<std::string> tools;
   int suggestions = 0, centaurs = 0;
   double worst_residual = 0, worst_input_residual = 0;
+  std::string worst_what;
   for (const auto& [id, s] : by_id) {
     const fs::path glb = out / s["file"].get<std::string>();
     ASSERT_TRUE(fs::exists(glb)) << glb;
@@ -119,6 +120,8 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
     EXPECT_EQ(t.components, 1) << glb;
     EXPECT_TRUE(m->rigged()) << glb;
     EXPECT_EQ(chimera::validate_weights(m->weights, 1e-5), "") << glb;
+    if (res > worst_residual) worst_what = "#" + std::to_string(id) + " " + s["tool"].get<std::string>() + " " +
+                                           s["detail"].get<std::string>();
     worst_residual = std::max(worst_residual, res);
     // Centaur: a humanoid's upper body (arms) on a four-legged or bird body (combine).
     if (s["tool"] == "combine") {
@@ -147,8 +150,9 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
   EXPECT_EQ(suggestions, 36);
   EXPECT_EQ(tools, (std::set<std::string>{"combine", "increase", "insert", "replace"}));
   EXPECT_GE(centaurs, 1);
-  std::printf("symmetry residual (RMS mirrored-vertex distance / diagonal): inputs up to %.4f, suggestions up to %.4f\n",
-              worst_input_residual, worst_residual);
+  std::printf("symmetry residual (RMS mirrored-vertex distance / diagonal): inputs up to %.4f, suggestions up to %.4f "
+              "(%s)\n",
+              worst_input_residual, worst_residual, worst_what.c_str());
   EXPECT_LT(worst_residual, 0.03);
   for (int g = 1; g <= 3; ++g) {
     const std::string html = bytes(out / ("gen_" + std::to_string(g)) / "gallery.html");
