@@ -49,10 +49,14 @@ target_link_libraries(chimera_lib
   PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree)
 
 # The command-line program.
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/app/server/*.cpp)
 add_executable(chimera ${APP_SOURCES})
 target_compile_options(chimera PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera PRIVATE chimera_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The studio (chimera serve): Debian builds cpp-httplib as a library; its flags must match the build's.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(chimera PRIVATE PkgConfig::HTTPLIB)
+target_compile_definitions(chimera PRIVATE CHIMERA_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
 
 enable_testing()
 add_subdirectory(tests)

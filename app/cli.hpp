@@ -67,4 +67,15 @@ struct RepoArgs {
 };
 int run_repo(const RepoArgs& a);
 
+struct ServeArgs {
+  std::string repo;
+  std::string host = "127.0.0.1";
+  int port = 8080;   // 0: any free port (printed)
+  std::string web;   // front end directory; default: the build's web/
+  int max_upload_mb = 64;
+  int workers = 1;
+  bool json = false;
+};
+int run_serve(const ServeArgs& a);
+
 }  // namespace chimera::app

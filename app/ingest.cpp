@@ -14,14 +14,12 @@
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
 #include "cli.hpp"
+#include "ingest_record.hpp"
 
 namespace chimera::app {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// A file stem that Repository::valid_name accepts: other characters become '_'.
 std::string entry_name_from(const fs::path& file) {
   std::string s = file.stem().string();
   for (char& c : s)
@@ -54,8 +52,6 @@ repo::EntryRecord make_record(const std::string& name, const std::string& source
   }
   return rec;
 }
-
-}  // namespace
 
 int run_ingest(const IngestArgs& a) {
   if (!a.name.empty() && a.files.size() != 1)

@@ -85,6 +85,16 @@ int main(int argc, char** argv) {
   auto* crv = cr->add_subcommand("verify", "Check every entry against its file (exit 2 on a problem)");
   add_repo_opts(crv);
 
+  ServeArgs serve;
+  auto* cs = app.add_subcommand("serve", "Serve the studio, a web application over a repository, until Ctrl-C");
+  cs->add_option("--repo", serve.repo, "Repository directory (created when missing)")->required();
+  cs->add_option("--port", serve.port, "TCP port; 0 picks a free one")->check(CLI::Range(0, 65535));
+  cs->add_option("--host", serve.host, "Address to bind (default loopback; the studio has no authentication)");
+  cs->add_option("--web", serve.web, "Front end directory (default: the build's web/)");
+  cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
+  cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
+  cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -103,6 +113,7 @@ int main(int argc, char** argv) {
     if (*cc) return run_convert(convert);
     if (*cm) return run_merge(merge);
     if (*cg) return run_ingest(ingest);
+    if (*cs) return run_serve(serve);
     if (*cr) {
       for (auto* sc : {crl, crs, crm, crv})
         if (*sc) repo_args.command = sc->get_name();

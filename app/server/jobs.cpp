@@ -1,0 +1,259 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "jobs.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "chimera/core/file.hpp"
+
+namespace chimera::studio {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const char* to_string(JobState s) {
+  switch (s) {
+    case JobState::Queued: return "queued";
+    case JobState::Running: return "running";
+    case JobState::Done: return "done";
+    case JobState::Failed: return "failed";
+    case JobState::Cancelled: return "cancelled";
+    case JobState::Interrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+namespace {
+
+std::optional<JobState> parse_state(const std::string& s) {
+  for (JobState st : {JobState::Queued, JobState::Running, JobState::Done, JobState::Failed, JobState::Cancelled,
+                      JobState::Interrupted})
+    if (s == to_string(st)) return st;
+  return std::nullopt;
+}
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string random_id() {
+  static std::mutex mu;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard<std::mutex> lock(mu);
+  std::ostringstream s;
+  s << std::hex;
+  const std::uint64_t v = rng();
+  for (int i = 15; i >= 0; --i) s << ((v >> (4 * i)) & 0xf);
+  return s.str();
+}
+
+}  // namespace
+
+struct JobManager::Job {
+  std::string id, kind;
+  json params = json::object();
+  JobState state = JobState::Queued;
+  double progress = 0.0;
+  std::string step;
+  json result;  // null until done
+  std::optional<Error> error;
+  double created = 0, started = 0, ended = 0;
+  std::atomic<bool> cancel{false};
+  JobFn fn;
+  std::function<void()> on_finish;
+};
+
+bool JobManager::valid_id(const std::string& id) {
+  return id.size() == 16 && std::all_of(id.begin(), id.end(), [](char c) {
+           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+         });
+}
+
+JobManager::JobManager(fs::path state_dir, int workers) : dir_(std::move(state_dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  // Jobs of an earlier run: finished ones are shown as they were; unfinished ones cannot resume
+  // (their worker is gone), so they become "interrupted".
+  for (const auto& e : fs::directory_iterator(dir_, ec)) {
+    const std::string stem = e.path().stem().string();
+    if (e.path().extension() != ".json" || !valid_id(stem)) continue;
+    try {
+      std::ifstream in(e.path());
+      const json j = json::parse(in);
+      auto job = std::make_shared<Job>();
+      job->id = stem;
+      job->kind = j.value("kind", "");
+      job->params = j.value("params", json::object());
+      job->state = parse_state(j.value("state", "")).value_or(JobState::Interrupted);
+      job->progress = j.value("progress", 0.0);
+      job->step = j.value("step", "");
+      job->result = j.value("result", json());
+      if (j.contains("error") && j["error"].is_object())
+        job->error = Error{j["error"].value("kind", "bad_input") == "internal" ? ErrorKind::Internal : ErrorKind::BadInput,
+                           j["error"].value("file", ""), j["error"].value("message", "")};
+      job->created = j.value("created", 0.0);
+      job->started = j.value("started", 0.0);
+      job->ended = j.value("ended", 0.0);
+      if (!finished(job->state)) {
+        job->state = JobState::Interrupted;
+        job->ended = now_seconds();
+        persist(*job);
+      }
+      jobs_[stem] = job;
+    } catch (const std::exception&) {
+      // An unreadable job file (a crash mid-rename cannot produce one; a user edit can) is skipped.
+    }
+  }
+  for (int i = 0; i < std::max(1, workers); ++i) threads_.emplace_back([this] { worker(); });
+}
+
+JobManager::~JobManager() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+    for (auto& [id, job] : jobs_) job->cancel = true;
+  }
+  cv_.notify_all();
+  for (auto& t : threads_) t.join();
+}
+
+std::string JobManager::submit(const std::string& kind, json params, JobFn fn, std::function<void()> on_finish) {
+  auto job = std::make_shared<Job>();
+  job->kind = kind;
+  job->params = std::move(params);
+  job->fn = std::move(fn);
+  job->on_finish = std::move(on_finish);
+  job->created = now_seconds();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    do job->id = random_id();
+    while (jobs_.count(job->id));
+    jobs_[job->id] = job;
+    queue_.push_back(job);
+    persist(*job);
+  }
+  cv_.notify_one();
+  return job->id;
+}
+
+std::optional<json> JobManager::get(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  return to_json(*it->second);
+}
+
+json JobManager::list() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<const Job*> all;
+  for (const auto& [id, job] : jobs_) all.push_back(job.get());
+  std::sort(all.begin(), all.end(), [](const Job* a, const Job* b) { return a->created > b->created; });
+  json out = json::array();
+  for (const Job* j : all) out.push_back(to_json(*j));
+  return out;
+}
+
+JobManager::CancelOutcome JobManager::cancel(const std::string& id) {
+  std::shared_ptr<Job> job;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = jobs_.find(id);
+    if (it == jobs_.end()) return CancelOutcome::NotFound;
+    job = it->second;
+    if (finished(job->state)) return CancelOutcome::AlreadyFinished;
+    job->cancel = true;
+    if (job->state == JobState::Queued) {
+      // Never started: it is final now; the worker that dequeues it skips it.
+      job->state = JobState::Cancelled;
+      job->ended = now_seconds();
+      persist(*job);
+    }
+  }
+  return CancelOutcome::Requested;
+}
+
+void JobManager::worker() {
+  for (;;) {
+    std::shared_ptr<Job> job;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      job = queue_.front();
+      queue_.pop_front();
+      if (job->state != JobState::Queued) {
+        lock.unlock();
+        if (job->on_finish) job->on_finish();
+        continue;
+      }
+      job->state = JobState::Running;
+      job->started = now_seconds();
+      persist(*job);
+    }
+    run(job);
+  }
+}
+
+void JobManager::run(const std::shared_ptr<Job>& job) {
+  JobContext ctx(
+      [this, job](double f, const std::string& step) {
+        std::lock_guard<std::mutex> lock(mu_);
+        job->progress = std::max(job->progress, std::clamp(f, 0.0, 1.0));
+        if (step != job->step) {
+          job->step = step;
+          persist(*job);  // on step changes only: a progress file per percent would be noise
+        }
+      },
+      &job->cancel);
+  std::optional<Result<json>> r;
+  bool cancelled = false;
+  try {
+    r.emplace(job->fn(ctx));
+  } catch (const JobCancelled&) {
+    cancelled = true;
+  } catch (const std::exception& e) {
+    r.emplace(internal_error("", std::string("internal failure: ") + e.what()));
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    // A failure after a cancel request is the cancel taking effect (a step noticed it and gave up).
+    if (cancelled || (job->cancel && !(r && r->ok()))) {
+      job->state = JobState::Cancelled;
+    } else if (r->ok()) {
+      job->state = JobState::Done;
+      job->progress = 1.0;
+      job->result = std::move(r->value());
+    } else {
+      job->state = JobState::Failed;
+      job->error = r->error();
+    }
+    job->ended = now_seconds();
+    job->fn = nullptr;
+    persist(*job);
+  }
+  if (job->on_finish) job->on_finish();
+}
+
+json JobManager::to_json(const Job& j) const {
+  json o = {{"id", j.id},           {"kind", j.kind},       {"params", j.params},
+            {"state", to_string(j.state)}, {"progress", j.progress}, {"step", j.step},
+            {"result", j.result},   {"created", j.created}, {"started", j.started},
+            {"ended", j.ended}};
+  if (j.error)
+    o["error"] = {{"kind", j.error->kind == ErrorKind::Internal ? "internal" : "bad_input"},
+                  {"file", j.error->file},
+                  {"message", j.error->message}};
+  else
+    o["error"] = nullptr;
+  return o;
+}
+
+void JobManager::persist(const Job& job) const {
+  // Best effort: a full disk must not take the server down; the in-memory state stays right.
+  (void)write_file_atomic(dir_ / (job.id + ".json"), to_json(job).dump(1) + "\n");
+}
+
+}  // namespace chimera::studio
