@@ -1,0 +1,173 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The studio in a real browser: Debian's chromium, headless, driven by playwright-core (pinned in
+// web/package-lock.json). Starts `chimera serve` on a free loopback port over a repository of three
+// bundled characters, adds a fourth through the upload form, checks that the four thumbnails
+// render (pixel variance of screenshots), picks them (and that the pick survives a reload), opens
+// a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes).
+//
+// usage: node e2e.mjs --exe CHIMERA --data DATA_DIR --web WEB_DIR --out ARTIFACT_DIR [--browser PATH]
+// Prints one JSON line with what it measured; exit 0 when every check passed.
+import { spawn, spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import readline from 'node:readline';
+
+const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) => {
+  if (a.startsWith('--')) acc.push([a.slice(2), all[i + 1]]);
+  return acc;
+}, []));
+for (const k of ['exe', 'data', 'web', 'out'])
+  if (!args[k]) { console.error(`e2e: missing --${k}`); process.exit(2); }
+const browserPath = args.browser || '/usr/bin/chromium';
+const { chromium } = await import(path.join(path.resolve(args.web), 'node_modules', 'playwright-core', 'index.mjs'));
+
+fs.mkdirSync(args.out, { recursive: true });
+const scratch = fs.mkdtempSync(path.join(os.tmpdir(), 'chimera-e2e-'));
+const repo = path.join(scratch, 'repo');
+const report = { checks: [] };
+let server = null, context = null;
+
+function check(name, ok, detail = {}) {
+  report.checks.push({ name, ok: !!ok, ...detail });
+  if (!ok) throw new Error(`${name} failed: ${JSON.stringify(detail)}`);
+}
+
+async function startServer() {
+  server = spawn(args.exe, ['serve', '--repo', repo, '--port', '0', '--json', '--web', args.web], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let stderr = '';
+  server.stderr.on('data', (d) => { stderr += d; });
+  const lines = readline.createInterface({ input: server.stdout });
+  return await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`chimera serve did not start: ${stderr}`)), 30000);
+    server.on('exit', (code) => reject(new Error(`chimera serve exited with ${code}: ${stderr}`)));
+    lines.once('line', (l) => { clearTimeout(timer); resolve(JSON.parse(l).url); });
+  });
+}
+
+// Pixel statistics of a PNG screenshot, decoded by the browser itself.
+async function pngStats(page, png, other = null) {
+  return await page.evaluate(async ([a, b]) => {
+    const decode = async (b64) => {
+      const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+      const c = new OffscreenCanvas(img.width, img.height);
+      const g = c.getContext('2d');
+      g.drawImage(img, 0, 0);
+      return g.getImageData(0, 0, img.width, img.height).data;
+    };
+    const p = await decode(a);
+    let sum = 0, sum2 = 0;
+    const n = p.length / 4;
+    for (let i = 0; i < p.length; i += 4) {
+      const y = 0.299 * p[i] + 0.587 * p[i + 1] + 0.114 * p[i + 2];
+      sum += y; sum2 += y * y;
+    }
+    const out = { variance: sum2 / n - (sum / n) ** 2 };
+    if (b) {
+      const q = await decode(b);
+      let changed = 0;
+      for (let i = 0; i < Math.min(p.length, q.length); i += 4)
+        if (Math.abs(p[i] - q[i]) + Math.abs(p[i + 1] - q[i + 1]) + Math.abs(p[i + 2] - q[i + 2]) > 24) ++changed;
+      out.changed = changed / n;
+    }
+    return out;
+  }, [png.toString('base64'), other ? other.toString('base64') : null]);
+}
+
+try {
+  // Three characters by the command line; the fourth goes through the browser's upload form.
+  const ingest = spawnSync(args.exe, ['ingest', '--quiet', '--repo', repo,
+    path.join(args.data, 'fox', 'Fox.glb'), path.join(args.data, 'cesium_man', 'CesiumMan.glb'),
+    path.join(args.data, 'snoutx10k', 'snoutx10k.iqm')], { encoding: 'utf8' });
+  check('cli ingest', ingest.status === 0, { stderr: ingest.stderr });
+
+  const url = await startServer();
+  const profile = fs.mkdtempSync(path.join(scratch, 'profile-'));
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: browserPath,
+    headless: true,
+    viewport: { width: 1280, height: 900 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync',
+           // WebGL without a GPU: Chromium's software rasterizer, refused unless asked for.
+           '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  });
+  const page = context.pages()[0] || await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  // Nothing but the studio itself: a request elsewhere would mean a CDN or a leak.
+  const foreign = [];
+  page.on('request', (r) => { if (!r.url().startsWith(url) && !r.url().startsWith('data:') && !r.url().startsWith('blob:')) foreign.push(r.url()); });
+
+  await page.goto(`${url}#/repo`);
+  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 3, null, { timeout: 60000 });
+
+  await page.setInputFiles('#upload-file', path.join(args.data, 'rigged_figure', 'RiggedFigure.glb'));
+  await page.click('#upload-go');
+  await page.waitForFunction(() => /added RiggedFigure/.test(document.getElementById('upload-message')?.textContent || ''), null, { timeout: 120000 });
+  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 4, null, { timeout: 60000 });
+  await page.waitForTimeout(500);
+
+  const names = await page.$$eval('canvas[data-name]', (cs) => cs.map((c) => c.dataset.name));
+  check('four entries', names.length === 4 && names.includes('RiggedFigure'), { names });
+  const thumbs = {};
+  for (const n of names) {
+    const shot = await page.locator(`canvas[data-name="${n}"]`).screenshot();
+    thumbs[n] = (await pngStats(page, shot)).variance;
+  }
+  // A blank canvas (no WebGL, nothing drawn) has one colour: variance 0.
+  check('thumbnails non-blank', Object.values(thumbs).every((v) => v > 20), { variance: thumbs });
+
+  for (const n of names) await page.check(`input[data-pick="${n}"]`);
+  await page.waitForFunction(() => /4 picked/.test(document.getElementById('picked-count').textContent));
+  await page.waitForTimeout(300);
+  await page.screenshot({ path: path.join(args.out, 'studio_repository.png') });
+  await page.reload();
+  await page.waitForFunction(() => document.querySelectorAll('input[data-pick]').length === 4);
+  const kept = await page.$$eval('input[data-pick]', (bs) => bs.filter((b) => b.checked).length);
+  check('pick survives a reload', kept === 4, { kept });
+
+  // Creature view of the fox: a clip plays, the skeleton and the parts show.
+  await page.click('a[href="#/creature/Fox"]');
+  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 });
+  const canvas = page.locator('#creature-canvas');
+  await page.waitForTimeout(300);
+  const rest = await canvas.screenshot();
+  check('creature non-blank', (await pngStats(page, rest)).variance > 20);
+  await page.click('button[data-clip="0"]');
+  await page.waitForTimeout(400);
+  const f1 = await canvas.screenshot();
+  await page.waitForTimeout(400);
+  const f2 = await canvas.screenshot();
+  const anim = await pngStats(page, f1, f2);
+  check('clip plays (frames differ)', anim.changed > 0.002, anim);
+  await page.screenshot({ path: path.join(args.out, 'studio_creature.png') });
+  await page.click('button[data-clip="0"]');  // stop: back to the rest pose, a still image
+  await page.waitForTimeout(300);
+  const still = await canvas.screenshot();
+  await page.check('#toggle-skeleton');
+  await page.waitForTimeout(300);
+  const skel = await canvas.screenshot();
+  const skelDiff = await pngStats(page, still, skel);
+  check('skeleton shows', skelDiff.changed > 0.0005, skelDiff);
+  await page.check('#toggle-parts');
+  await page.waitForTimeout(300);
+  const parts = await canvas.screenshot();
+  const partsDiff = await pngStats(page, skel, parts);
+  check('parts colour the surface', partsDiff.changed > 0.01, partsDiff);
+  await page.screenshot({ path: path.join(args.out, 'studio_creature_parts.png') });
+
+  check('no page errors', errors.length === 0, { errors });
+  check('no foreign requests', foreign.length === 0, { foreign });
+  report.ok = true;
+} catch (e) {
+  report.ok = false;
+  report.error = e.message;
+} finally {
+  if (context) await context.close().catch(() => {});
+  if (server) server.kill('SIGTERM');
+  fs.rmSync(scratch, { recursive: true, force: true });
+}
+console.log(JSON.stringify(report));
+process.exit(report.ok ? 0 : 1);
