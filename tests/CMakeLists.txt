@@ -21,3 +21,8 @@ foreach(stage ${STAGES})
     endif()
   endif()
 endforeach()
+
+# The studio's API tests talk HTTP through cpp-httplib's client (Debian builds it as a library).
+if(TARGET test_studio)
+  target_link_libraries(test_studio PRIVATE PkgConfig::HTTPLIB)
+endif()

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// `chimera serve` as a subprocess on a free loopback port (--port 0, address read from its --json
+// line), stopped with SIGTERM; and raw HTTP requests that reach the server byte for byte (a client
+// library may normalize "..", which would hide what the server does with it).
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+extern char** environ;
+
+namespace chimera::test {
+
+class StudioProcess {
+ public:
+  // Starts the server; ok() tells whether it printed its address within the timeout.
+  StudioProcess(const std::filesystem::path& repo, const std::filesystem::path& web, std::vector<std::string> extra = {}) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    std::vector<std::string> argv = {CHIMERA_EXE, "serve", "--repo", repo.string(), "--port", "0", "--json",
+                                     "--web", web.string()};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+    posix_spawn_file_actions_addclose(&fa, fds[0]);
+    if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(fds[1]);
+    std::string line;
+    char c;
+    while (pid_ > 0 && ::read(fds[0], &c, 1) == 1 && c != '\n') line += c;
+    ::close(fds[0]);
+    try {
+      const auto j = nlohmann::json::parse(line);
+      port_ = j.at("port").get<int>();
+    } catch (const std::exception&) {
+      port_ = -1;
+    }
+  }
+  ~StudioProcess() { stop(); }
+  StudioProcess(const StudioProcess&) = delete;
+  StudioProcess& operator=(const StudioProcess&) = delete;
+
+  bool ok() const { return pid_ > 0 && port_ > 0; }
+  int port() const { return port_; }
+  // Sends SIGTERM and waits; returns the exit code (-1 when it had to be killed or died by a signal).
+  int stop() {
+    if (pid_ <= 0) return -1;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 100; ++i) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = -1;
+};
+
+struct RawResponse {
+  int status = -1;
+  std::string body;
+};
+
+// Sends "GET target HTTP/1.1" exactly as given and reads the whole answer (Connection: close).
+inline RawResponse raw_get(int port, const std::string& target) {
+  RawResponse r;
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (s < 0) return r;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(s, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(s);
+    return r;
+  }
+  const std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  ::send(s, req.data(), req.size(), MSG_NOSIGNAL);
+  std::string all;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(s, buf, sizeof buf, 0)) > 0;) all.append(buf, static_cast<size_t>(n));
+  ::close(s);
+  if (all.compare(0, 9, "HTTP/1.1 ") == 0 && all.size() >= 12) r.status = std::atoi(all.substr(9, 3).c_str());
+  const size_t body = all.find("\r\n\r\n");
+  if (body != std::string::npos) r.body = all.substr(body + 4);
+  return r;
+}
+
+}  // namespace chimera::test
