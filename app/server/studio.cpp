@@ -111,6 +111,8 @@ json symmetry_json(const std::optional<SymmetryPlane>& s) {
 struct Studio {
   StudioOptions opt;
   fs::path repo_dir, web_dir, three_dir, studio_dir, uploads_dir;
+  int port = 0;
+  bool loopback = true;
 
   // One Repository shared by all requests: opening one per request would run open()'s cleanup
   // of temporary files while another request's add() is writing one.
@@ -314,7 +316,11 @@ struct Studio {
     ctx.check_cancel();
     auto r = ingest_character(*model, opts);
     ctx.check_cancel();
-    if (!r) return bad_input(filename, r.error().message);
+    if (!r) {
+      Error e = r.error();
+      e.file = filename;  // the user's name for the file, not the upload directory's
+      return e;
+    }
     ctx.progress(ingest_fraction("store"), "store");
     std::lock_guard<std::mutex> lock(repo_mu);
     // Checked again under the lock: two tabs may upload the same file at once.
@@ -499,7 +505,27 @@ struct Studio {
   }
 
   // ---- routing -----------------------------------------------------------------------------
+  // A web page elsewhere can make the browser send requests to a loopback port: a form POST
+  // (an upload into the repository) needs no preflight, and a DNS name rebound to 127.0.0.1 can
+  // read answers. So on loopback the Host must be ours, and a state-changing request that says
+  // where it comes from must come from our own origin.
+  std::string refuse_foreign(const httplib::Request& req) const {
+    const std::string p = ":" + std::to_string(port);
+    if (loopback && req.has_header("Host")) {
+      const std::string h = req.get_header_value("Host");
+      if (h != "127.0.0.1" + p && h != "localhost" + p && h != "[::1]" + p && h != opt.host + p)
+        return "unexpected Host header '" + h + "' (the studio answers only on its own address)";
+    }
+    if (req.method != "GET" && req.method != "HEAD" && req.has_header("Origin")) {
+      const std::string o = req.get_header_value("Origin");
+      if (!req.has_header("Host") || o != "http://" + req.get_header_value("Host"))
+        return "cross-origin request from '" + o + "' refused";
+    }
+    return "";
+  }
+
   void handle(const httplib::Request& req, httplib::Response& res) {
+    if (std::string why = refuse_foreign(req); !why.empty()) return send_error(res, 403, why);
     if (std::string why = refuse_raw_target(req.target); !why.empty()) return send_error(res, 400, why);
     const std::string& path = req.path;
     if (path.empty() || path.front() != '/') return send_error(res, 400, "path must start with '/'");
@@ -644,6 +670,8 @@ Status run_studio(const StudioOptions& opts) {
   } else if (!svr.bind_to_port(opts.host, port)) {
     return bad_input(opts.host + ":" + std::to_string(port), "cannot bind (address in use or not local)");
   }
+  st.port = port;
+  st.loopback = opts.host == "127.0.0.1" || opts.host == "localhost" || opts.host == "::1";
   const bool v6 = opts.host.find(':') != std::string::npos;
   const std::string url = "http://" + (v6 ? "[" + opts.host + "]" : opts.host) + ":" + std::to_string(port) + "/";
 

@@ -89,7 +89,10 @@ struct RawResponse {
 };
 
 // Sends "GET target HTTP/1.1" exactly as given and reads the whole answer (Connection: close).
-inline RawResponse raw_get(int port, const std::string& target) {
+// extra_headers: more header lines, each ending in "\r\n"; host: the Host header's value
+// (default: the address the server listens on).
+inline RawResponse raw_get(int port, const std::string& target, const std::string& extra_headers = "",
+                           const std::string& host = "", const std::string& method = "GET") {
   RawResponse r;
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
   if (s < 0) return r;
@@ -101,7 +104,9 @@ inline RawResponse raw_get(int port, const std::string& target) {
     ::close(s);
     return r;
   }
-  const std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: " +
+                          (host.empty() ? "127.0.0.1:" + std::to_string(port) : host) + "\r\n" + extra_headers +
+                          "Content-Length: 0\r\nConnection: close\r\n\r\n";
   ::send(s, req.data(), req.size(), MSG_NOSIGNAL);
   std::string all;
   char buf[4096];

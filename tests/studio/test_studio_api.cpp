@@ -144,6 +144,21 @@ TEST_F(StudioApi, RefusesTraversalInEveryEncoding) {
   EXPECT_EQ(raw_get(server_->port(), "/js/leak.js").status, 403);
 }
 
+TEST_F(StudioApi, RefusesForeignHostsAndOrigins) {
+  // DNS rebinding: a foreign name resolved to 127.0.0.1 reads nothing.
+  auto r = raw_get(server_->port(), "/api/repo", "", "evil.example:" + std::to_string(server_->port()));
+  EXPECT_EQ(r.status, 403);
+  EXPECT_EQ(r.body.find("entries"), std::string::npos);
+  EXPECT_EQ(raw_get(server_->port(), "/api/repo", "", "localhost:" + std::to_string(server_->port())).status, 200);
+  // Cross-site form posts change nothing; our own origin may.
+  const std::string self = "http://127.0.0.1:" + std::to_string(server_->port());
+  r = raw_get(server_->port(), "/api/upload?filename=x.glb", "Origin: http://evil.example\r\n", "", "POST");
+  EXPECT_EQ(r.status, 403);
+  r = raw_get(server_->port(), "/api/upload?filename=x.glb", "Origin: " + self + "\r\n", "", "POST");
+  EXPECT_EQ(r.status, 400);  // reaches the handler: an empty upload
+  EXPECT_EQ(entries(), 0);
+}
+
 TEST_F(StudioApi, BadJsonAndUnknownIdsAreClientErrors) {
   auto c = client();
   auto r = c.Post("/api/jobs", "{not json", "application/json");
