@@ -158,20 +158,27 @@ json JobManager::list() const {
 
 JobManager::CancelOutcome JobManager::cancel(const std::string& id) {
   std::shared_ptr<Job> job;
+  std::function<void()> cleanup;
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = jobs_.find(id);
     if (it == jobs_.end()) return CancelOutcome::NotFound;
     job = it->second;
-    if (finished(job->state)) return CancelOutcome::AlreadyFinished;
+    if (finished(job->state) || job->cancel) return job->cancel && !finished(job->state) ? CancelOutcome::Requested
+                                                                                       : CancelOutcome::AlreadyFinished;
     job->cancel = true;
-    if (job->state == JobState::Queued) {
-      // Never started: it is final now; the worker that dequeues it skips it.
-      job->state = JobState::Cancelled;
-      job->ended = now_seconds();
-      persist(*job);
-    }
+    if (job->state != JobState::Queued) return CancelOutcome::Requested;
+    // Never started: the worker that dequeues it skips it (the cancel flag), so it ends here.
+    cleanup = std::move(job->on_finish);
+    job->on_finish = nullptr;
   }
+  // Cleanup first, so that a client that sees the final state also sees its effects.
+  if (cleanup) cleanup();
+  std::lock_guard<std::mutex> lock(mu_);
+  job->state = JobState::Cancelled;
+  job->ended = now_seconds();
+  job->fn = nullptr;
+  persist(*job);
   return CancelOutcome::Requested;
 }
 
@@ -184,11 +191,7 @@ void JobManager::worker() {
       if (stopping_) return;
       job = queue_.front();
       queue_.pop_front();
-      if (job->state != JobState::Queued) {
-        lock.unlock();
-        if (job->on_finish) job->on_finish();
-        continue;
-      }
+      if (job->cancel || job->state != JobState::Queued) continue;  // cancel() finishes it
       job->state = JobState::Running;
       job->started = now_seconds();
       persist(*job);
@@ -217,6 +220,8 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
   } catch (const std::exception& e) {
     r.emplace(internal_error("", std::string("internal failure: ") + e.what()));
   }
+  // Cleanup before the final state, so that a client that sees the state also sees its effects.
+  if (job->on_finish) job->on_finish();
   {
     std::lock_guard<std::mutex> lock(mu_);
     // A failure after a cancel request is the cancel taking effect (a step noticed it and gave up).
@@ -232,9 +237,9 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
     }
     job->ended = now_seconds();
     job->fn = nullptr;
+    job->on_finish = nullptr;
     persist(*job);
   }
-  if (job->on_finish) job->on_finish();
 }
 
 json JobManager::to_json(const Job& j) const {

@@ -60,8 +60,8 @@ class JobManager {
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
-  // Queues fn; returns the new job's id (16 lower-case hex digits). on_finish runs on the worker
-  // after the job reached its final state (cleanup of uploaded files and the like).
+  // Queues fn; returns the new job's id (16 lower-case hex digits). on_finish (cleanup of uploaded
+  // files and the like) runs once the job's outcome is known, before its final state is visible.
   std::string submit(const std::string& kind, nlohmann::json params, JobFn fn,
                      std::function<void()> on_finish = {});
   // The job as JSON (id, kind, params, state, progress, step, result, error, times); nullopt if unknown.

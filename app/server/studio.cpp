@@ -630,6 +630,12 @@ Status run_studio(const StudioOptions& opts) {
 
   httplib::Server svr;
   svr.set_payload_max_length(opts.max_upload_bytes);
+  // httplib's default adds SO_REUSEPORT, which lets a second studio bind the same port and
+  // silently take half of the connections; SO_REUSEADDR alone still allows a quick restart.
+  svr.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   auto handler = [&st](const httplib::Request& req, httplib::Response& res) { st.handle(req, res); };
   svr.Get(".*", handler);
   svr.Post(".*", handler);

@@ -113,6 +113,11 @@ TEST_F(StudioApi, ServesOwnAssetsAndThree) {
   EXPECT_NE(three.body.find("three.core.js"), std::string::npos);
   EXPECT_EQ(raw_get(server_->port(), "/vendor/three/examples/jsm/loaders/GLTFLoader.js").status, 200);
   EXPECT_EQ(raw_get(server_->port(), "/js/main.js").status, 200);
+  // A second server cannot take the same port (no SO_REUSEPORT sharing).
+  auto second = chimera::test::chimera_run({"serve", "--repo", (dir_ / "other").string(), "--web", web_.string(),
+                                            "--port", std::to_string(server_->port())});
+  EXPECT_EQ(second.exit_code, 2) << second.err;
+  EXPECT_EQ(second.err.rfind("chimera: error: ", 0), 0u) << second.err;
   // SIGTERM is a clean stop.
   EXPECT_EQ(server_->stop(), 0);
 }
