@@ -156,10 +156,11 @@ TEST(MergeReal, ManTorsoOntoElephantCentaur) {
   auto r = merge_part(elephant, man, "torso", o);
   ASSERT_TRUE(r.ok()) << r.error().what();
   ASSERT_EQ(r->steps.size(), 1u);
-  // The slanted oval neck against the man's waist leaves a band about 9 edges wide: bridged as
-  // placed it is all slivers (min angle 0.05 degrees, 0.09 smoothed; refinement folds it). The
-  // part's loop warped onto main's (warp_loop) narrows the band to the gap: 5.7 degrees, mean E_r
-  // 0.36 against 0.68.
+  // The slanted oval neck against the man's waist leaves a band about 7 edges wide: bridged as
+  // placed it is all slivers (min angle 0.05 degrees). Refinement grades it (7.8 degrees, mean E_r
+  // 0.20) now that a split may not sharpen an angle below 3 degrees; before, it ran away into
+  // degenerate needles, the self-intersection test refused it, and only smoothing was left
+  // (0.09 degrees, mean E_r 0.68).
   EXPECT_TRUE(r->steps[0].smoothed);
   EXPECT_GT(r->steps[0].seam.min_angle_deg, 3.0);
   EXPECT_LT(r->steps[0].seam.mean_regularity, 0.5);

@@ -105,6 +105,7 @@ TEST(WarpLoop, NarrowsAWideBandInASurfaceMerge) {
   test::Tube part = test::iso_tube(24, 1.5, 0.25);
   test::face_down(part.mesh, 0.25);
   SurfaceMergeOptions chosen, plain;
+  chosen.warp_options.below_min_angle = 90;  // try the warp whatever the unwarped seam is like
   plain.warp = false;
   auto a = surface_merge(main.mesh, main.loop, part.mesh, part.loop, chosen);
   auto b = surface_merge(main.mesh, main.loop, part.mesh, part.loop, plain);

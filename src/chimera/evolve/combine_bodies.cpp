@@ -21,7 +21,7 @@ Result<ToolResult> combine_bodies(const RiggedModel& lower, const RiggedModel& u
   auto r = merge_part(lower, upper, "torso", o);
   if (!r) return r.error();
   ToolResult out{std::move(r->model), "combine", {"torso"}, "torso of " + upper.meta.name + " onto " + onto};
-  if (Status s = check_tool_result(out.model, &lower.mesh); !s) return s.error();
+  if (Status s = check_tool_result(out.model, &lower.mesh, opts.recheck_intersections); !s) return s.error();
   rest_on_ground(out.model);
   return out;
 }

@@ -57,7 +57,7 @@ Result<ToolResult> increase_part(const RiggedModel& m, const std::string& label,
         last = r.error();
         continue;
       }
-      if (Status s = check_tool_result(r->model, &current.mesh); !s) {
+      if (Status s = check_tool_result(r->model, &current.mesh, opts.recheck_intersections); !s) {
         last = s.error();
         continue;
       }

@@ -43,7 +43,7 @@ Result<ToolResult> insert_part(const RiggedModel& main, const RiggedModel& donor
   auto r = merge_part(main, donor, label, o);
   if (!r) return r.error();
   ToolResult out{std::move(r->model), "insert", {label}, label + " of " + donor.meta.name + " at " + o.at_joint};
-  if (Status s = check_tool_result(out.model, &main.mesh); !s) return s.error();
+  if (Status s = check_tool_result(out.model, &main.mesh, opts.recheck_intersections); !s) return s.error();
   rest_on_ground(out.model);
   return out;
 }

@@ -19,7 +19,7 @@ Result<ToolResult> replace_part(const RiggedModel& main, const RiggedModel& dono
   auto r = merge_part(main, donor, label, o);
   if (!r) return r.error();
   ToolResult out{std::move(r->model), "replace", {label}, label + " of " + donor.meta.name};
-  if (Status s = check_tool_result(out.model, &main.mesh); !s) return s.error();
+  if (Status s = check_tool_result(out.model, &main.mesh, opts.recheck_intersections); !s) return s.error();
   rest_on_ground(out.model);
   return out;
 }

@@ -79,7 +79,7 @@ std::vector<int> changed_faces(const Mesh& before, const Mesh& after) {
   return out;
 }
 
-Status check_tool_result(const RiggedModel& m, const Mesh* before) {
+Status check_tool_result(const RiggedModel& m, const Mesh* before, bool intersections) {
   if (std::string p = validate_model(m); !p.empty()) return bad_input("", "invalid result: " + p);
   if (!m.rigged()) return bad_input("", "result has no skeleton");
   const TopologyReport t = analyze_topology(m.mesh.F, m.mesh.num_vertices());
@@ -89,6 +89,7 @@ Status check_tool_result(const RiggedModel& m, const Mesh* before) {
                              std::to_string(t.nonmanifold_edges + t.nonmanifold_vertices) + " non-manifold)");
   if (m.weights.rows() != m.mesh.num_vertices()) return bad_input("", "result weights have the wrong size");
   if (std::string w = validate_weights(m.weights); !w.empty()) return bad_input("", "result weights: " + w);
+  if (!intersections) return {};
   const auto hits = before ? self_intersecting_faces(m.mesh.V, m.mesh.F, changed_faces(*before, m.mesh), 1)
                            : self_intersecting_faces(m.mesh.V, m.mesh.F, 1);
   if (!hits.empty())

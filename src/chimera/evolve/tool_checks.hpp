@@ -31,6 +31,11 @@ struct ToolOptions {
   // Insert: the incoming part is scaled by the ratio of the attach regions' girths (main's over
   // the donor's, see body_girth), clamped to this range so one odd loop cannot blow a part up.
   double min_scale = 0.25, max_scale = 4.0;
+  // Test every result again for self-intersections (check_tool_result) after the merges. Off:
+  // merge_part already refuses a part that meets the body (every other part included) and a seam
+  // or smoothing that folds, so the second test (about 50 ms on 40k faces, a third of a tool's
+  // time) never refused anything; the tool tests check the property on the whole result.
+  bool recheck_intersections = false;
 };
 
 // "arm" for "arm.L" / "arm.R"; the label itself otherwise.
@@ -54,6 +59,7 @@ std::vector<int> changed_faces(const Mesh& before, const Mesh& after);
 // another), rigged, with weights >= 0 summing to 1 on every vertex; else BadInput with the reason.
 // With `before` (the shape the tool started from, itself free of self-intersections, in the same
 // place), only pairs with a changed face are tested: the same answer at a fraction of the cost.
-Status check_tool_result(const RiggedModel& m, const Mesh* before = nullptr);
+// intersections = false skips that test (see ToolOptions::recheck_intersections).
+Status check_tool_result(const RiggedModel& m, const Mesh* before = nullptr, bool intersections = true);
 
 }  // namespace chimera

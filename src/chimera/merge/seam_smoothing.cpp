@@ -178,6 +178,7 @@ class HalfEdgeMap {
 
 // cos(0.06 degrees): collapses never leave a triangle thinner than this.
 constexpr double kNeedleCos = 0.9999995;
+constexpr double kSplitMinAngleCos = 0.99862953;  // cos 3 degrees
 
 // Remeshing restricted to the seam faces. Faces outside the seam and the vertices of the input are
 // never modified; created vertices may be split off, collapsed and moved.
@@ -422,6 +423,18 @@ class SeamRemesher {
     const int k1 = position(w_.F[f1], a, b), k2 = position(w_.F[f2], b, a);
     const int c = w_.F[f1][(k1 + 2) % 3], d = w_.F[f2][(k2 + 2) % 3];
     if (c == d) return false;  // a two-face pocket: splitting would fold it
+    {
+      // Splitting the edges opposite one vertex again and again halves its angle each time: on
+      // a narrow band with long loop edges that ran to the split budget (1896 splits on a
+      // 237-face seam, most faces degenerate). So a split may not make the smallest angle worse
+      // than it was, once it is below kSplitMinAngleCos.
+      const Vec3 &A = w_.V[a], &B = w_.V[b], &C = w_.V[c], &D = w_.V[d];
+      const Vec3 X = 0.5 * (A + B);
+      const double before = std::max(smallest_angle_cos(A, B, C), smallest_angle_cos(B, A, D));
+      const double after = std::max({smallest_angle_cos(A, X, C), smallest_angle_cos(X, B, C),
+                                     smallest_angle_cos(B, X, D), smallest_angle_cos(X, A, D)});
+      if (after > std::max(before, kSplitMinAngleCos)) return false;
+    }
     const int x = static_cast<int>(w_.V.size());
     w_.V.push_back(0.5 * (w_.V[a] + w_.V[b]));
     vdead_.push_back(0);

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -38,7 +39,7 @@ Result<std::vector<int>> orient_loop(const Mesh& m, std::vector<int> loop, const
   return orient_loop_like_boundary(m.F, std::move(loop));
 }
 
-enum class Finding { None, Seam, Part };
+enum class Finding { None, Seam };
 struct IntersectionReport {
   Finding kind = Finding::None;
   int seam_pairs = 0;
@@ -60,34 +61,47 @@ struct AlignedBox {
   AlignedBox grown(double pad) const { return {lo.array() - pad, hi.array() + pad}; }
 };
 
-// Faces [0, nf_main) come from main, [nf_main, nf_orig) from the part, the rest are seam faces.
-// Intersections are looked for among the faces that changed (seam faces and faces with a moved
-// vertex), their full vertex fans (so CGAL sees them as manifold), whatever lies near them, and
-// the faces of each side inside the other side's box. Pairs of unchanged faces of the same side
-// existed before the merge and are not ours to report.
-IntersectionReport find_intersections(const Mesh& m, int nf_main, int nf_orig, const std::vector<int>& moved) {
+// The first intersection between main's faces [0, nf_main) and the part's [nf_main, nf_orig) as
+// placed (shifted or warped), before the seam exists: the two meshes share no vertex yet, so any
+// contact is the part running into the main body. Only the faces inside the other side's box are
+// tested, pairwise across the sides; pairs within one side existed before and are not ours.
+std::optional<std::pair<int, int>> find_part_contact(const Mesh& m, int nf_main, int nf_orig) {
+  AlignedBox main_box, part_box;
+  std::vector<AlignedBox> box(nf_orig);
+  for (int f = 0; f < nf_orig; ++f) {
+    for (int k = 0; k < 3; ++k) box[f].extend(Vec3(m.V.row(m.F(f, k)).transpose()));
+    (f < nf_main ? main_box : part_box).extend(box[f]);
+  }
+  std::vector<int> a, b;
+  for (int f = 0; f < nf_main; ++f)
+    if (box[f].overlaps(part_box)) a.push_back(f);
+  for (int f = nf_main; f < nf_orig; ++f)
+    if (box[f].overlaps(main_box)) b.push_back(f);
+  return first_intersection_between(m.V, m.F, a, b);
+}
+
+// Faces [nf_orig, #F) are the seam's. Intersections are looked for among the faces that changed
+// (seam faces and faces with a moved vertex), their full vertex fans (so CGAL sees them as
+// manifold) and whatever lies near them; a pair counts when it holds a changed face. Main against
+// the part was tested once before (find_part_contact).
+IntersectionReport find_intersections(const Mesh& m, int nf_orig, const std::vector<int>& moved) {
   const int nf = m.num_faces(), nv = m.num_vertices();
   std::vector<char> moved_v(nv, 0), changed(nf, 0), pick(nf, 0), fan_v(nv, 0);
   for (int v : moved) moved_v[v] = 1;
   std::vector<AlignedBox> box(nf);
-  AlignedBox changed_box, main_box, part_box;
+  AlignedBox changed_box;
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) box[f].extend(Vec3(m.V.row(m.F(f, k)).transpose()));
     changed[f] = f >= nf_orig || moved_v[m.F(f, 0)] || moved_v[m.F(f, 1)] || moved_v[m.F(f, 2)];
     if (changed[f]) {
       changed_box.extend(box[f]);
       for (int k = 0; k < 3; ++k) fan_v[m.F(f, k)] = 1;
-    } else if (f < nf_main) {
-      main_box.extend(box[f]);
-    } else {
-      part_box.extend(box[f]);
     }
   }
   const AlignedBox near = changed_box.grown(0.01 * (changed_box.hi - changed_box.lo).norm());
   for (int f = 0; f < nf; ++f) {
     const bool in_fan = fan_v[m.F(f, 0)] || fan_v[m.F(f, 1)] || fan_v[m.F(f, 2)];
-    const bool other_side = !changed[f] && (f < nf_main ? box[f].overlaps(part_box) : box[f].overlaps(main_box));
-    pick[f] = changed[f] || in_fan || box[f].overlaps(near) || other_side;
+    pick[f] = changed[f] || in_fan || box[f].overlaps(near);
   }
   std::vector<int> faces, vmap(nv, -1);
   for (int f = 0; f < nf; ++f)
@@ -104,6 +118,9 @@ IntersectionReport find_intersections(const Mesh& m, int nf_main, int nf_orig, c
     for (int k = 0; k < 3; ++k) F(i, k) = vmap[m.F(faces[i], k)];
 
   IntersectionReport r;
+  // Pairs of unchanged faces may exist (an input that intersects itself), so a limit could stop
+  // before the first pair that counts: the whole neighbourhood is tested, which on these few
+  // thousand faces costs less than CGAL's edited-faces variant.
   for (auto [a, b] : self_intersecting_faces(V, F)) {
     const int fa = faces[a], fb = faces[b];
     if (changed[fa] || changed[fb]) {
@@ -112,10 +129,6 @@ IntersectionReport find_intersections(const Mesh& m, int nf_main, int nf_orig, c
         r.kind = Finding::Seam;
         r.example = {fa, fb};
       }
-    } else if ((fa < nf_main) != (fb < nf_main)) {
-      r.kind = Finding::Part;
-      r.example = {fa, fb};
-      return r;
     }
   }
   return r;
@@ -173,7 +186,7 @@ bool better_seam(const SeamQuality& a, const SeamQuality& b) {
 }
 
 // Bridges main's loop to the part as given (already shifted or warped; `warped` lists the merged
-// vertices the warp moved, checked for intersections like the smoothed ones), then refines and
+// vertices the warp moved, already tested, reported with the smoothed ones), then refines and
 // smooths with fallbacks.
 Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>& mloop, const Mesh& moved_part,
                                        const std::vector<int>& ploop, const SurfaceMergeOptions& opts, bool naive,
@@ -205,33 +218,39 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   out.part_shift = gap_shift(pp, mp, opts.gap * 0.5 * (mp.mean_edge_length + pp.mean_edge_length));
   Mesh shifted_part = part;
   shifted_part.V.rowwise() += out.part_shift.transpose();
-  const int nvm = main.num_vertices();
-  if (!naive && opts.warp) {
-    MatrixX3d main_points(mloop.size(), 3);
-    for (size_t i = 0; i < mloop.size(); ++i) main_points.row(i) = main.V.row(mloop[i]);
-    const double mean_edge = 0.5 * (mp.mean_edge_length + pp.mean_edge_length);
-    const LoopWarp warp = warp_loop(part.V, part.F, ploop, main_points, opts.gap * mean_edge * pp.normal, mean_edge,
-                                    opts.warp_options);
-    if (warp.applied) {
-      Mesh warped = part;
-      for (size_t r = 0; r < warp.moved.size(); ++r) warped.V.row(warp.moved[r]) += warp.displacement.row(r);
-      std::vector<int> moved(warp.moved.size());
-      for (size_t r = 0; r < warp.moved.size(); ++r) moved[r] = nvm + warp.moved[r];
-      auto r = bridge_and_refine(main, mloop, warped, ploop, opts, naive, out, moved);
-      auto plain = bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
-      // A warp that folds the part or makes it meet main is dropped, not reported: the unwarped
-      // bridge may still be valid. Where both work, a wide band that refinement could grade
-      // (a round tube over an oval) may still come out better unwarped.
-      if (r && (!plain || better_seam(r->quality, plain->quality))) {
-        r->warped = true;
-        r->max_band = warp.max_band;
-        return r;
-      }
-      if (plain) plain->max_band = warp.max_band;
-      return plain;
-    }
+  auto plain = bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
+  // A part running into main is that whatever the seam; a seam without slivers needs no warp.
+  if (naive || !opts.warp || (plain && plain->quality.min_angle_deg >= opts.warp_options.below_min_angle) ||
+      (!plain && plain.error().message.rfind("the part intersects", 0) == 0))
+    return plain;
+
+  MatrixX3d main_points(mloop.size(), 3);
+  for (size_t i = 0; i < mloop.size(); ++i) main_points.row(i) = main.V.row(mloop[i]);
+  const double mean_edge = 0.5 * (mp.mean_edge_length + pp.mean_edge_length);
+  const LoopWarp warp =
+      warp_loop(part.V, part.F, ploop, main_points, opts.gap * mean_edge * pp.normal, mean_edge, opts.warp_options);
+  if (plain) plain->max_band = warp.max_band;
+  if (!warp.applied) return plain;
+  Mesh warped = part;
+  for (size_t r = 0; r < warp.moved.size(); ++r) warped.V.row(warp.moved[r]) += warp.displacement.row(r);
+  // The warp may fold the part onto itself: tested here once, among the faces it moved, so that
+  // each refinement level need only test the seam (main against the part is tested there, once).
+  std::vector<int> warped_faces;
+  std::vector<char> mv(part.num_vertices(), 0);
+  for (int v : warp.moved) mv[v] = 1;
+  for (int f = 0; f < part.num_faces(); ++f)
+    if (mv[part.F(f, 0)] || mv[part.F(f, 1)] || mv[part.F(f, 2)]) warped_faces.push_back(f);
+  if (opts.check_intersections && !self_intersecting_faces(warped.V, warped.F, warped_faces, 1).empty()) return plain;
+  std::vector<int> moved(warp.moved.size());
+  for (size_t r = 0; r < warp.moved.size(); ++r) moved[r] = main.num_vertices() + warp.moved[r];
+  auto r = bridge_and_refine(main, mloop, warped, ploop, opts, naive, out, moved);
+  // A warp that fails is dropped, not reported: the unwarped result (or its error) stands.
+  if (r && (!plain || better_seam(r->quality, plain->quality))) {
+    r->warped = true;
+    r->max_band = warp.max_band;
+    return r;
   }
-  return bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
+  return plain;
 }
 
 Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>& mloop, const Mesh& moved_part,
@@ -244,7 +263,7 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
   auto bridge = naive ? naive_zip_bridge(*P, *Q, opts.bridge) : bridge_triangulation(*P, *Q, opts.bridge);
   if (!bridge) return bridge.error();
 
-  const int nvm = main.num_vertices(), nfm = main.num_faces(), nfp = moved_part.num_faces();
+  const int nvm = main.num_vertices(), nfm = main.num_faces();
   const int m = P->size();
   Mesh merged = main;
   append_mesh(merged, moved_part);
@@ -303,6 +322,11 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
   }
   levels.push_back({false, false, 1.0});
 
+  if (opts.check_intersections) {
+    if (auto contact = find_part_contact(merged, nfm, nf_orig))
+      return bad_input("", "the part intersects the main body (faces " + std::to_string(contact->first) + " and " +
+                               std::to_string(contact->second) + " of the merged mesh)");
+  }
   IntersectionReport last;
   for (const auto& [refine, smooth, step] : levels) {
     Mesh mesh = merged;
@@ -316,17 +340,9 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
       so.mu *= step;
       moved = smooth_seam(mesh.V, mesh.F, seam, so);
     }
-    if (!warped.empty()) {
-      moved.insert(moved.end(), warped.begin(), warped.end());
-      std::sort(moved.begin(), moved.end());
-      moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
-    }
     IntersectionReport found;
     if (opts.check_intersections) {
-      found = find_intersections(mesh, nfm, nfm + nfp, moved);
-      if (found.kind == Finding::Part)
-        return bad_input("", "the part intersects the main body (faces " + std::to_string(found.example.first) +
-                                 " and " + std::to_string(found.example.second) + " of the merged mesh)");
+      found = find_intersections(mesh, nf_orig, moved);
       if (found.kind == Finding::Seam && !naive) {
         last = found;
         continue;
@@ -339,6 +355,11 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
     out.new_vertices = std::move(refinement.new_vertices);
     out.new_vertex_anchors = std::move(refinement.anchors);
     out.new_vertex_blend = std::move(refinement.blend);
+    if (!warped.empty()) {
+      moved.insert(moved.end(), warped.begin(), warped.end());
+      std::sort(moved.begin(), moved.end());
+      moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
+    }
     out.moved_vertices = std::move(moved);
     out.refined = refine;
     out.smoothed = smooth;

@@ -35,9 +35,9 @@ struct SurfaceMergeOptions {
   // refinement makes the seam intersect, the merge falls back to less of them before failing.
   bool check_intersections = true;
   // Move the part's loop onto main's (a gap in front of it) when the band between them is wide,
-  // fading over the part (warp_loop.hpp). Ours. The merge is then also made unwarped and the
-  // better seam kept (fewer slivers, then lower mean E_r): refinement grades some wide bands well
-  // (a round tube over an oval, 6.7 edges) and folds others (the centaur's, 7.1 edges).
+  // fading over the part (warp_loop.hpp), when the unwarped seam failed or has slivers (an angle
+  // below warp_options.below_min_angle). Ours. The better of the two seams is kept (fewer
+  // slivers, then lower mean E_r).
   bool warp = true;
   LoopWarpOptions warp_options;
 };

@@ -14,6 +14,9 @@
 namespace chimera {
 
 struct LoopWarpOptions {
+  // surface_merge warps only when the unwarped seam failed or has an angle below this (degrees),
+  // and keeps the warped one only if it is better (better_seam).
+  double below_min_angle = 5.0;
   // Warp only when some part loop vertex is farther than this many mean edge lengths (of the two
   // loops) from its corresponding point; below it the bridge handles the gap well.
   double min_band = 3.0;
