@@ -67,4 +67,24 @@ struct RepoArgs {
 };
 int run_repo(const RepoArgs& a);
 
+struct AnimateArgs {
+  std::string in;
+  std::string clip;  // --clip NAME: carry clips with main playing NAME
+  std::string bvh;   // --bvh FILE
+  std::string gait;  // --gait walk|trot
+  bool flap = false;
+  std::string out;
+  bool json = false;
+};
+int run_animate(const AnimateArgs& a);
+
+struct PosesArgs {
+  std::string in;
+  std::string clip;
+  int samples = 8;
+  std::string out;  // directory
+  bool json = false;
+};
+int run_poses(const PosesArgs& a);
+
 }  // namespace chimera::app

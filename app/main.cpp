@@ -85,6 +85,29 @@ int main(int argc, char** argv) {
   auto* crv = cr->add_subcommand("verify", "Check every entry against its file (exit 2 on a problem)");
   add_repo_opts(crv);
 
+  AnimateArgs animate;
+  auto* ca = app.add_subcommand("animate",
+                                "Give a rigged creature a clip: with no motion flag its sources' clips carried over, else "
+                                "a walk if it has legs, a wing flap if it has wings, a tail sway if it has a tail");
+  ca->add_option("IN", animate.in, "Rigged model (.glb)")->required();
+  auto* ac = ca->add_option("--clip", animate.clip, "Carry the sources' motion with the main body playing this clip");
+  auto* ab = ca->add_option("--bvh", animate.bvh, "Retarget this BVH motion capture by joint label");
+  auto* ag = ca->add_option("--gait", animate.gait, "Procedural gait: walk or trot")->check(CLI::IsMember({"walk", "trot"}));
+  auto* af = ca->add_flag("--flap", animate.flap, "Procedural wing flap");
+  ac->excludes(ab)->excludes(ag)->excludes(af);
+  ab->excludes(ag)->excludes(af);
+  ag->excludes(af);
+  ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
+  ca->add_flag("--json", animate.json, "Print what was made (mode, clip, duration, sources or legs) as JSON");
+
+  PosesArgs poses;
+  auto* cp = app.add_subcommand("poses", "Write N poses of a clip as posed .glb and .obj files plus poses.json");
+  cp->add_option("IN", poses.in, "Rigged model (.glb)")->required();
+  cp->add_option("--clip", poses.clip, "Clip to sample")->required();
+  cp->add_option("--samples", poses.samples, "Number of poses, evenly spaced over the clip")->check(CLI::PositiveNumber);
+  cp->add_option("--out", poses.out, "Output directory (created if missing)")->required();
+  cp->add_flag("--json", poses.json, "Print a summary as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -103,6 +126,8 @@ int main(int argc, char** argv) {
     if (*cc) return run_convert(convert);
     if (*cm) return run_merge(merge);
     if (*cg) return run_ingest(ingest);
+    if (*ca) return run_animate(animate);
+    if (*cp) return run_poses(poses);
     if (*cr) {
       for (auto* sc : {crl, crs, crm, crv})
         if (*sc) repo_args.command = sc->get_name();

@@ -57,6 +57,8 @@ std::string validate_model(const RiggedModel& m) {
   }
   for (const auto& c : m.clips)
     if (auto e = validate_clip(c, m.skeleton.size()); !e.empty()) return e;
+  for (const auto& c : m.source_clips)
+    if (auto e = validate_clip(c.clip, m.skeleton.size()); !e.empty()) return "source clip of " + c.source + ": " + e;
   if (m.mesh.FM.size())
     for (int i = 0; i < m.mesh.FM.size(); ++i)
       if (m.mesh.FM[i] < 0 || m.mesh.FM[i] >= static_cast<int>(m.materials.size()))

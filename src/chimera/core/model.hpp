@@ -57,11 +57,19 @@ struct Metadata {
   std::vector<Part> parts;
 };
 
+// A clip of a merged model's source: channels only on the joints that came from that source,
+// indexed in the merged skeleton. Kept apart from RiggedModel::clips because it poses only a part.
+struct SourceClip {
+  std::string source;  // Metadata::name of the source model
+  Clip clip;
+};
+
 struct RiggedModel {
   Mesh mesh;
   Skeleton skeleton;    // may be empty for a static mesh
   SkinWeights weights;  // #V by #J; empty when the skeleton is
   std::vector<Clip> clips;
+  std::vector<SourceClip> source_clips;  // the donors' motion (merge keeps it, animate plays it)
   std::vector<Material> materials;
   std::vector<Image> images;
   Metadata meta;

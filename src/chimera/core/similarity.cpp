@@ -30,8 +30,11 @@ void transform_model(RiggedModel& m, double scale, const Eigen::Matrix3d& R, con
     }
     j.inverse_bind = S * j.inverse_bind * Ainv;
   }
-  for (auto& clip : m.clips)
-    for (auto& ch : clip.channels) {
+  std::vector<Clip*> all;
+  for (auto& clip : m.clips) all.push_back(&clip);
+  for (auto& sc : m.source_clips) all.push_back(&sc.clip);
+  for (Clip* clip : all)
+    for (auto& ch : clip->channels) {
       const bool root = m.skeleton.joints[ch.joint].parent < 0;
       const bool cubic = ch.translation.interpolation == Interpolation::CubicSpline;
       for (size_t k = 0; k < ch.translation.values.size(); ++k) {

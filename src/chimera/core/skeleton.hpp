@@ -15,6 +15,10 @@ struct Joint {
   std::string label;         // semantic label ("torso", "arm.L", ...); empty until labelled
   Trs rest;                  // local transform relative to the parent in the rest pose
   Eigen::Matrix4d inverse_bind = Eigen::Matrix4d::Identity();  // model space -> joint space at bind
+  // Provenance, kept through merges so that animate can replay a part's own motion: the model
+  // (Metadata::name) and joint name this joint came from. Empty: the model's own joint.
+  std::string source_model;
+  std::string source_joint;
 };
 
 struct Skeleton {

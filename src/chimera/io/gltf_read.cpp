@@ -769,6 +769,10 @@ RiggedModel convert(const tg::Model& g) {
       jt.name = unique_name(base, names);
       const auto& ex = g.nodes[n].extras;
       if (ex.IsObject() && ex.Has("label") && ex.Get("label").IsString()) jt.label = ex.Get("label").Get<std::string>();
+      if (ex.IsObject() && ex.Has("source_model") && ex.Get("source_model").IsString())
+        jt.source_model = ex.Get("source_model").Get<std::string>();
+      if (ex.IsObject() && ex.Has("source_joint") && ex.Get("source_joint").IsString())
+        jt.source_joint = ex.Get("source_joint").Get<std::string>();
     }
     chosen_ib.assign(J, Eigen::Matrix4d::Identity());
     if (skin.inverseBindMatrices >= 0) {
@@ -992,6 +996,12 @@ RiggedModel convert(const tg::Model& g) {
       read_channel(g, a, ch, who, folds[j], clip.channels[slot->second]);
     }
     if (clip.channels.empty()) continue;  // nothing of it moves the skeleton
+    if (a.extras.IsObject() && a.extras.Has("chimera_source") && a.extras.Get("chimera_source").IsString()) {
+      const auto& cn = a.extras.Has("clip") ? a.extras.Get("clip") : tg::Value();
+      clip.name = cn.IsString() ? cn.Get<std::string>() : a.name;
+      m.source_clips.push_back({a.extras.Get("chimera_source").Get<std::string>(), std::move(clip)});
+      continue;
+    }
     // three.js names unnamed clips the same way, so viewers and the CLI agree.
     clip.name = unique_name(a.name.empty() ? "animation_" + std::to_string(ai) : a.name, clip_names);
     m.clips.push_back(std::move(clip));

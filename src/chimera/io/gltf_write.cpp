@@ -352,9 +352,11 @@ tg::Model build(const RiggedModel& m, int max_influences) {
       const Eigen::Quaterniond r = unit(jt.rest.r);
       if (r.x() != 0 || r.y() != 0 || r.z() != 0 || r.w() != 1) n.rotation = {r.x(), r.y(), r.z(), r.w()};
       if (!jt.rest.s.isOnes(0.0)) n.scale = {jt.rest.s.x(), jt.rest.s.y(), jt.rest.s.z()};
-      if (!jt.label.empty()) {
+      if (!jt.label.empty() || !jt.source_model.empty()) {
         tg::Value::Object ex;
-        ex["label"] = tg::Value(jt.label);
+        if (!jt.label.empty()) ex["label"] = tg::Value(jt.label);
+        if (!jt.source_model.empty()) ex["source_model"] = tg::Value(jt.source_model);
+        if (!jt.source_joint.empty()) ex["source_joint"] = tg::Value(jt.source_joint);
         n.extras = tg::Value(std::move(ex));
       }
       g.nodes.push_back(std::move(n));
@@ -395,9 +397,21 @@ tg::Model build(const RiggedModel& m, int max_influences) {
     auto interpolation_name = [](Interpolation i) {
       return i == Interpolation::Step ? "STEP" : i == Interpolation::CubicSpline ? "CUBICSPLINE" : "LINEAR";
     };
-    for (const Clip& clip : m.clips) {
+    // Source clips are ordinary animations marked with their source in extras: viewers can play
+    // them, and the reader sorts them back into RiggedModel::source_clips.
+    std::vector<std::pair<const Clip*, const std::string*>> all_clips;
+    for (const Clip& clip : m.clips) all_clips.emplace_back(&clip, nullptr);
+    for (const SourceClip& sc : m.source_clips) all_clips.emplace_back(&sc.clip, &sc.source);
+    for (const auto& [clip_ptr, source] : all_clips) {
+      const Clip& clip = *clip_ptr;
       tg::Animation a;
-      a.name = clip.name;
+      a.name = source ? *source + ":" + clip.name : clip.name;
+      if (source) {
+        tg::Value::Object ex;
+        ex["chimera_source"] = tg::Value(*source);
+        ex["clip"] = tg::Value(clip.name);
+        a.extras = tg::Value(std::move(ex));
+      }
       auto add = [&](int joint, const char* path, int input, int output, Interpolation interp) {
         tg::AnimationSampler sm;
         sm.input = input;

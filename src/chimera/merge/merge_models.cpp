@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <tuple>
 
@@ -112,6 +113,71 @@ void merge_materials(const RiggedModel& main, const RiggedModel& part, RiggedMod
 }
 
 
+std::string source_name(const RiggedModel& m, const char* fallback) {
+  if (!m.meta.name.empty()) return m.meta.name;
+  if (!m.meta.source_file.empty()) return std::filesystem::path(m.meta.source_file).stem().string();
+  return fallback;
+}
+
+// Joints without provenance came from the model itself: name it, so that the part's motion can be
+// found again after later merges rename or move them.
+void fill_provenance(Skeleton& merged, const Skeleton& from, const std::vector<int>& to_merged, const std::string& model) {
+  for (int j = 0; j < from.size(); ++j) {
+    Joint& jt = merged.joints[to_merged[j]];
+    if (!jt.source_model.empty()) continue;
+    jt.source_model = model;
+    jt.source_joint = from.joints[j].name;
+  }
+}
+
+// The motion animate replays on the part: its clips and the source clips both models already
+// carry, in the merged joint space. A part root's keys are model-space (remove_part made them so);
+// they are re-expressed in the attach joint's rest frame, and its translation keys dropped, since
+// the part stays where it was attached and only turns as it did in its source. Main's bone that a
+// new joint split has its translation keys shifted as skeleton_merge shifts main's clips.
+std::vector<SourceClip> carry_source_clips(const RiggedModel& main, const RiggedModel& part, const std::string& part_name,
+                                           const SkeletonMerge& sk) {
+  std::vector<SourceClip> out;
+  Eigen::Vector3d split_offset = Eigen::Vector3d::Zero();
+  int split_main_end = -1;
+  for (int j = 0; j < main.skeleton.size() && sk.split_end >= 0; ++j)
+    if (sk.main_to_merged[j] == sk.split_end) {
+      split_main_end = j;
+      split_offset = main.skeleton.joints[j].rest.t - sk.skeleton.joints[sk.split_end].rest.t;
+    }
+  for (const SourceClip& sc : main.source_clips) {
+    SourceClip c = sc;
+    for (JointAnimation& ch : c.clip.channels) {
+      if (ch.joint == split_main_end) {
+        const bool cubic = ch.translation.interpolation == Interpolation::CubicSpline;
+        for (size_t i = 0; i < ch.translation.values.size(); ++i)
+          if (!cubic || i % 3 == 1) ch.translation.values[i] -= split_offset;
+      }
+      ch.joint = sk.main_to_merged[ch.joint];
+    }
+    out.push_back(std::move(c));
+  }
+  const Eigen::Quaterniond attach_r(
+      rest_global_transforms(sk.skeleton)[sk.attach_joint].block<3, 3>(0, 0).normalized());
+  auto add_part_clip = [&](const std::string& source, const Clip& clip) {
+    SourceClip c{source, {clip.name, {}}};
+    for (const JointAnimation& ch0 : clip.channels) {
+      if (ch0.joint < 0 || ch0.joint >= part.skeleton.size()) continue;
+      JointAnimation ch = ch0;
+      if (part.skeleton.joints[ch0.joint].parent < 0) {
+        ch.translation = {};
+        for (auto& q : ch.rotation.values) q = attach_r.conjugate() * q;
+      }
+      ch.joint = sk.part_to_merged[ch0.joint];
+      if (!ch.translation.empty() || !ch.rotation.empty() || !ch.scale.empty()) c.clip.channels.push_back(std::move(ch));
+    }
+    if (!c.clip.channels.empty()) out.push_back(std::move(c));
+  };
+  for (const Clip& c : part.clips) add_part_clip(part_name, c);
+  for (const SourceClip& c : part.source_clips) add_part_clip(c.source, c.clip);
+  return out;
+}
+
 std::vector<int> iota_map(int n, int offset) {
   std::vector<int> m(n);
   for (int i = 0; i < n; ++i) m[i] = offset + i;
@@ -186,6 +252,9 @@ Result<MergeResult> merge_models(const RiggedModel& main, const std::vector<int>
   M.skeleton = out.skeleton.skeleton;
   M.clips = std::move(out.skeleton.clips);
   out.skeleton.clips.clear();
+  fill_provenance(M.skeleton, main.skeleton, out.skeleton.main_to_merged, source_name(main, "main"));
+  fill_provenance(M.skeleton, part.skeleton, out.skeleton.part_to_merged, source_name(part, "part"));
+  M.source_clips = carry_source_clips(main, part, source_name(part, "part"), out.skeleton);
   merge_materials(main, part, M);
   M.meta = main.meta;
   {
@@ -451,8 +520,10 @@ Result<RemovedPart> remove_part(const RiggedModel& m, const Part& p) {
       out.part.weights = sub_weights(m.weights, out.part_to_model, part_jmap, static_cast<int>(out.part_joints.size()));
   }
 
-  for (const Clip& c : m.clips) {
-    Clip rc{c.name, {}}, pc{c.name, {}};
+  // Each clip splits into the rest's channels and the part's.
+  auto split_clip = [&](const Clip& c, Clip& rc, Clip& pc) {
+    rc = Clip{c.name, {}};
+    pc = Clip{c.name, {}};
     for (const JointAnimation& ch : c.channels) {
       if (ch.joint < 0 || ch.joint >= nj) continue;
       JointAnimation a = ch;
@@ -475,8 +546,19 @@ Result<RemovedPart> remove_part(const RiggedModel& m, const Part& p) {
       }
       pc.channels.push_back(std::move(a));
     }
+  };
+  for (const Clip& c : m.clips) {
+    Clip rc, pc;
+    split_clip(c, rc, pc);
     out.rest.clips.push_back(std::move(rc));
     out.part.clips.push_back(std::move(pc));
+  }
+  // Source motion follows its joints; a side keeps only the clips with a channel left.
+  for (const SourceClip& sc : m.source_clips) {
+    SourceClip r{sc.source, {}}, q{sc.source, {}};
+    split_clip(sc.clip, r.clip, q.clip);
+    if (!r.clip.channels.empty()) out.rest.source_clips.push_back(std::move(r));
+    if (!q.clip.channels.empty()) out.part.source_clips.push_back(std::move(q));
   }
   return out;
 }

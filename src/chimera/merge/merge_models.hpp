@@ -69,7 +69,9 @@ struct MergeResult {
 // the part's mesh, the part already placed next to main. Both models must be rigged, with #V by #J
 // weights. The result is one closed 2-manifold when main and part are closed apart from their
 // loops, with non-negative weights summing to 1 on every vertex. Main's clips play unchanged on
-// main's joints; the part's clips are dropped. Errors (BadInput): an unrigged model, weights of the
+// main's joints. The part's clips, and the source clips
+// both carry, become the merged model's source_clips (see carry in merge_models.cpp); joints without
+// provenance get their model's name and their own. Errors (BadInput): an unrigged model, weights of the
 // wrong size, and every error of surface_merge (no boundary, loops too far apart, a part that
 // intersects main) and skeleton_merge.
 Result<MergeResult> merge_models(const RiggedModel& main, const std::vector<int>& main_loop, const RiggedModel& part,

@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// chimera animate and chimera poses: outputs, errors, and the exported glb checked by the pinned
+// Khronos glTF-Validator and three.js (tests/external's scripts), which must see a vertex move.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "../cli/process.hpp"
+#include "chimera/io/load.hpp"
+#include "chimera/io/save.hpp"
+#include "synthetic_rigs.hpp"
+
+using namespace chimera;
+using chimera::test::run;
+using chimera::test::RunResult;
+using chimera::test::ScratchDir;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kExt = fs::path(CHIMERA_TEST_DIR) / "external";
+
+fs::path skinned_creature(const ScratchDir& dir, test::CreatureSpec spec, const std::string& name) {
+  RiggedModel m = test::creature(spec);
+  test::add_capsule_skin(m);
+  const fs::path f = dir / name;
+  EXPECT_TRUE(io::save_model(m, f).ok());
+  return f;
+}
+
+bool node_tools() {
+  return test::on_path("node") && fs::exists(kExt / "node_modules" / "gltf-validator" / "package.json") &&
+         fs::exists(kExt / "node_modules" / "three" / "package.json");
+}
+
+json node_json(const std::string& script, std::vector<std::string> args) {
+  args.insert(args.begin(), {"node", (kExt / script).string()});
+  const RunResult r = run(args);
+  try {
+    return json::parse(r.out);
+  } catch (const std::exception&) {
+    return json();
+  }
+}
+
+void expect_one_line_error(const RunResult& r, const std::string& what) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+  EXPECT_EQ(r.err_lines()[0].rfind("chimera: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+}
+
+TEST(AnimateCli, DefaultGivesALeggedCreatureAWalkThatValidatesAndPlaysInThree) {
+  ScratchDir dir;
+  test::CreatureSpec spec;
+  spec.leg_pairs = 3;
+  spec.wings = true;
+  const fs::path in = skinned_creature(dir, spec, "hexapod.glb"), out = dir / "walk.glb";
+  const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--out", out.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["mode"], "walk");
+  EXPECT_EQ(j["legs"], 6);
+  EXPECT_EQ(j["wings"], true);
+  EXPECT_EQ(j["tail"], true);
+  auto back = io::load_model(out);
+  ASSERT_TRUE(back.ok()) << back.error().what();
+  ASSERT_FALSE(back->clips.empty());
+  EXPECT_EQ(back->clips[0].name, "walk");
+  if (!node_tools()) GTEST_SKIP() << "node or tests/external/node_modules missing";
+  const json v = node_json("validate.mjs", {out.string()});
+  ASSERT_TRUE(v.is_object());
+  EXPECT_EQ(v["errors"], 0) << v.dump();
+  const double D = back->clips[0].duration();
+  const json t = node_json("three_load.mjs", {out.string(), "--sample", "walk", "0", std::to_string(D / 2)});
+  ASSERT_TRUE(t.is_object());
+  EXPECT_GT(t["sample"]["moved"].get<double>(), 0.05) << t.dump();
+}
+
+TEST(AnimateCli, GaitTrotFlapAndBvh) {
+  ScratchDir dir;
+  test::CreatureSpec spec;
+  spec.wings = true;
+  spec.upper_body = true;
+  const fs::path in = skinned_creature(dir, spec, "winged_centaur.glb");
+  for (const std::vector<std::string>& flags :
+       {std::vector<std::string>{"--gait", "trot"}, std::vector<std::string>{"--flap"},
+        std::vector<std::string>{"--bvh", (fs::path(CHIMERA_DATA_DIR) / "mocap_cmu_131" / "131_01.bvh").string()}}) {
+    const fs::path out = dir / "out.glb";
+    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string()};
+    argv.insert(argv.end(), flags.begin(), flags.end());
+    argv.insert(argv.end(), {"--out", out.string(), "--json"});
+    const RunResult r = run(argv);
+    ASSERT_EQ(r.exit_code, 0) << flags[0] << ": " << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_GT(j["channels"].get<int>(), 0) << flags[0];
+    if (flags[0] == "--bvh") EXPECT_EQ(j["upper_body"], true);
+    fs::remove(out);
+  }
+}
+
+TEST(AnimateCli, BadInputIsOneLineAndWritesNothing) {
+  ScratchDir dir;
+  test::CreatureSpec legless;
+  legless.leg_pairs = 0;
+  legless.tail = false;
+  const fs::path in = skinned_creature(dir, legless, "blob.glb"), out = dir / "out.glb";
+  expect_one_line_error(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", out.string()}), "no legs");
+  expect_one_line_error(run({CHIMERA_EXE, "animate", in.string(), "--clip", "Run", "--out", out.string()}),
+                        "no clip named 'Run'");
+  const fs::path alien = dir / "alien.bvh";
+  std::ofstream(alien) << "HIERARCHY\nROOT Blob\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n"
+                          " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n10 0 0\n";
+  expect_one_line_error(run({CHIMERA_EXE, "animate", in.string(), "--bvh", alien.string(), "--out", out.string()}),
+                        "no BVH joint maps");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--flap", "--gait", "walk", "--out", out.string()}).exit_code, 2);
+}
+
+TEST(PosesCli, WritesGlbObjAndJsonPerSample) {
+  ScratchDir dir;
+  const fs::path in = skinned_creature(dir, {}, "quad.glb"), walk = dir / "walk.glb";
+  ASSERT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", walk.string()}).exit_code, 0);
+  const fs::path out = dir / "poses";
+  const RunResult r = run({CHIMERA_EXE, "poses", walk.string(), "--clip", "walk", "--samples", "4", "--out", out.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int i = 0; i < 4; ++i) {
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "pose_%03d", i);
+    EXPECT_TRUE(fs::exists(out / (std::string(stem) + ".glb"))) << stem;
+    EXPECT_TRUE(fs::exists(out / (std::string(stem) + ".obj"))) << stem;
+  }
+  const json p = json::parse(test::read_text(out / "poses.json"));
+  ASSERT_EQ(p["poses"].size(), 4u);
+  auto m = io::load_model(walk);
+  ASSERT_TRUE(m.ok());
+  ASSERT_EQ(p["poses"][0]["joints"].size(), static_cast<size_t>(m->skeleton.size()));
+  // The posed files differ: the second pose's mesh is not the first's.
+  auto a = io::load_model(out / "pose_000.glb"), b = io::load_model(out / "pose_002.glb");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_GT((a->mesh.V - b->mesh.V).cwiseAbs().maxCoeff(), 0.05);
+  // Joint transforms in the JSON are the clip's.
+  const auto local = sample_clip(m->skeleton, *m->find_clip("walk"), p["poses"][2]["time_s"].get<double>());
+  const auto& jt = p["poses"][2]["joints"][0];
+  EXPECT_NEAR(jt["translation"][2].get<double>(), local[0].t.z(), 1e-6);
+  expect_one_line_error(run({CHIMERA_EXE, "poses", walk.string(), "--clip", "fly", "--samples", "2", "--out", (dir / "x").string()}),
+                        "no clip named 'fly'");
+}
+
+}  // namespace
