@@ -22,8 +22,9 @@ const RiggedModel& creature20k() {
     spec.leg_pairs = 3;
     spec.wings = true;
     RiggedModel r = test::creature(spec);
-    double h = 0.03;
-    for (;; h *= 0.93) {
+    // The coarsest grid that gives 20k triangles (a finer one only overshoots).
+    double h = 0.08;
+    for (;; h *= 0.97) {
       test::add_capsule_skin(r, 0.08, h);
       if (r.mesh.num_faces() >= 20000) break;
     }

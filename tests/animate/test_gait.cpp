@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "chimera/animate/gait.hpp"
+#include "ingested.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;
@@ -16,16 +17,13 @@ struct GaitCase {
 class Gait : public ::testing::TestWithParam<GaitCase> {};
 
 // Samples between keys too (interpolation must not let the foot slide or sink either).
-TEST_P(Gait, StanceFeetStayPlantedAndNeverSinkBelowGround) {
-  test::CreatureSpec spec;
-  spec.leg_pairs = GetParam().pairs;
-  const RiggedModel m = test::creature(spec);
+void check_gait(const RiggedModel& m, GaitKind kind, size_t legs) {
   GaitOptions o;
-  o.kind = GetParam().kind;
+  o.kind = kind;
   o.cycles = 2;
   auto g = gait(m, o);
   ASSERT_TRUE(g.ok()) << g.error().what();
-  ASSERT_EQ(g->legs.size(), static_cast<size_t>(2 * spec.leg_pairs));
+  ASSERT_EQ(g->legs.size(), legs);
   const double H = test::body_height(m.skeleton), tol = 0.05 * H;
   const double D = g->clip.duration();
   ASSERT_GT(D, 0.0);
@@ -54,6 +52,23 @@ TEST_P(Gait, StanceFeetStayPlantedAndNeverSinkBelowGround) {
   EXPECT_GT(highest_swing, 0.05 * H) << "swing feet never lift";
   EXPECT_GT(root_z.back() - root_z.front(), 0.5 * H) << "the body does not walk forward";
   for (size_t i = 1; i < root_z.size(); ++i) ASSERT_GE(root_z[i], root_z[i - 1] - 1e-12);
+}
+
+TEST_P(Gait, StanceFeetStayPlantedAndNeverSinkBelowGround) {
+  test::CreatureSpec spec;
+  spec.leg_pairs = GetParam().pairs;
+  check_gait(test::creature(spec), GetParam().kind, static_cast<size_t>(2 * spec.leg_pairs));
+}
+
+TEST(GaitReal, IngestedManAndFoxWalkAndTrotWithPlantedFeet) {
+  for (const char* file : {"man/man.off", "fox/Fox.glb"}) {
+    const Result<RiggedModel>& m = test::ingested(file);
+    ASSERT_TRUE(m.ok()) << file << ": " << m.error().what();
+    SCOPED_TRACE(file);
+    const size_t legs = std::string(file).find("fox") != std::string::npos ? 4 : 2;
+    check_gait(m.value(), GaitKind::Walk, legs);
+    check_gait(m.value(), GaitKind::Trot, legs);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(LegPairs, Gait,

@@ -37,7 +37,14 @@ Result<CarryResult> carry_clips(const RiggedModel& m, const CarryOptions& o) {
     main = m.find_clip(o.main_clip);
     if (!main) return bad_input("", "no clip named '" + o.main_clip + "'");
   } else if (!m.clips.empty()) {
+    // A walk when main has one: the sources' clips are matched to it, and gaits are what most
+    // donors carry; else main's first clip.
     main = &m.clips.front();
+    for (const auto& c : m.clips)
+      if (lower(c.name).find("walk") != std::string::npos) {
+        main = &c;
+        break;
+      }
   }
   std::map<std::string, std::vector<const SourceClip*>> by_source;
   for (const auto& sc : m.source_clips) by_source[sc.source].push_back(&sc);

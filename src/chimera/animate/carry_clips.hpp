@@ -14,7 +14,8 @@
 namespace chimera {
 
 struct CarryOptions {
-  std::string main_clip;  // main's clip; empty: its first clip (none: the sources set the duration)
+  std::string main_clip;  // main's clip; empty: its first with "walk" in the name, else its first
+                          // (no clip at all: the sources set the duration)
   // Per source model: its clip to play. Default: the clip named like the main clip (ignoring
   // case), else one sharing a gait word with it (walk, run, ...), else its first.
   std::map<std::string, std::string> source_clip;
