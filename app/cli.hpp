@@ -90,5 +90,24 @@ struct ServeArgs {
   bool json = false;
 };
 int run_serve(const ServeArgs& a);
+struct AnimateArgs {
+  std::string in;
+  std::string clip;  // --clip NAME: carry clips with main playing NAME
+  std::string bvh;   // --bvh FILE
+  std::string gait;  // --gait walk|trot
+  bool flap = false;
+  std::string out;
+  bool json = false;
+};
+int run_animate(const AnimateArgs& a);
+
+struct PosesArgs {
+  std::string in;
+  std::string clip;
+  int samples = 8;
+  std::string out;  // directory
+  bool json = false;
+};
+int run_poses(const PosesArgs& a);
 
 }  // namespace chimera::app

@@ -112,6 +112,28 @@ int main(int argc, char** argv) {
   cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
   cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
   cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");
+  AnimateArgs animate;
+  auto* ca = app.add_subcommand("animate",
+                                "Give a rigged creature a clip: with no motion flag its sources' clips carried over, else "
+                                "a walk if it has legs, a wing flap if it has wings, a tail sway if it has a tail");
+  ca->add_option("IN", animate.in, "Rigged model (.glb)")->required();
+  auto* ac = ca->add_option("--clip", animate.clip, "Carry the sources' motion with the main body playing this clip");
+  auto* ab = ca->add_option("--bvh", animate.bvh, "Retarget this BVH motion capture by joint label");
+  auto* ag = ca->add_option("--gait", animate.gait, "Procedural gait: walk or trot")->check(CLI::IsMember({"walk", "trot"}));
+  auto* af = ca->add_flag("--flap", animate.flap, "Procedural wing flap");
+  ac->excludes(ab)->excludes(ag)->excludes(af);
+  ab->excludes(ag)->excludes(af);
+  ag->excludes(af);
+  ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
+  ca->add_flag("--json", animate.json, "Print what was made (mode, clip, duration, sources or legs) as JSON");
+
+  PosesArgs poses;
+  auto* cp = app.add_subcommand("poses", "Write N poses of a clip as posed .glb and .obj files plus poses.json");
+  cp->add_option("IN", poses.in, "Rigged model (.glb)")->required();
+  cp->add_option("--clip", poses.clip, "Clip to sample")->required();
+  cp->add_option("--samples", poses.samples, "Number of poses, evenly spaced over the clip")->check(CLI::PositiveNumber);
+  cp->add_option("--out", poses.out, "Output directory (created if missing)")->required();
+  cp->add_flag("--json", poses.json, "Print a summary as JSON");
 
   try {
     app.parse(argc, argv);
@@ -133,6 +155,8 @@ int main(int argc, char** argv) {
     if (*cg) return run_ingest(ingest);
     if (*ce) return run_evolve(evolve);
     if (*cs) return run_serve(serve);
+    if (*ca) return run_animate(animate);
+    if (*cp) return run_poses(poses);
     if (*cr) {
       for (auto* sc : {crl, crs, crm, crv})
         if (*sc) repo_args.command = sc->get_name();
