@@ -56,6 +56,10 @@ struct IngestArgs {
   std::vector<std::string> anims;
   bool json = false;
   bool quiet = false;
+  // Inputs with more triangles are refused right after loading (0: no limit). Ingest costs about
+  // 1 KB of memory and 0.2 ms of CPU per triangle, growing slightly faster than linearly
+  // (docs/HARDENING.md): 4M keeps a run under ~6 GB and ~20 min on this machine.
+  long max_triangles = 4'000'000;
 };
 int run_ingest(const IngestArgs& a);
 

@@ -108,6 +108,10 @@ int run_ingest(const IngestArgs& a) {
     const std::string name = a.name.empty() ? entry_name_from(file) : a.name;
     auto model = io::load_model(file, lo);
     if (!model) return report(model.error());
+    if (a.max_triangles > 0 && model->mesh.num_faces() > a.max_triangles)
+      return report(Error{ErrorKind::BadInput, file,
+                          std::to_string(model->mesh.num_faces()) + " triangles exceed the ingest limit of " +
+                              std::to_string(a.max_triangles) + " (--max-triangles; 0 lifts it)"});
     model->meta.name = name;
     // A glb written by chimera carries the source_file of its own origin; errors and the index
     // name the file the user gave.

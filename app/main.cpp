@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   cg->add_option("--anims", ingest.anims, "Extra clip files to attach (IQM animations, BVH, glb)");
   cg->add_flag("--json", ingest.json, "Print the ingest reports as JSON");
   cg->add_flag("--quiet", ingest.quiet, "No progress on the terminal");
+  cg->add_option("--max-triangles", ingest.max_triangles,
+                 "Refuse inputs with more triangles than this (0: no limit; see docs/HARDENING.md)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
 
   RepoArgs repo_args;
   auto* cr = app.add_subcommand("repo", "List, show, remove or verify repository entries");

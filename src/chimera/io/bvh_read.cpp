@@ -46,6 +46,9 @@ struct BvhJoint {
   int first_value = 0;  // index of its first channel in a frame line
 };
 
+// Real skeletons nest a few dozen levels (CMU mocap: 8); 1000 keeps the recursion a few hundred KB.
+constexpr int kMaxDepth = 1000;
+
 class BvhParser {
  public:
   explicit BvhParser(std::string_view text) : w_(bvh_words(text)) {}
@@ -109,7 +112,9 @@ class BvhParser {
   }
 
   // The name is the rest of the line (names may contain spaces); "{" may end that line.
-  void parse_joint(int parent) {
+  void parse_joint(int parent, int depth = 0) {
+    // One stack frame per level: a file of nested JOINTs must not overflow the stack.
+    if (depth >= kMaxDepth) fail("joints nest deeper than " + std::to_string(kMaxDepth) + " levels");
     if (at_end()) throw InputError("unexpected end of file, expected a joint name");
     const int line = w_[i_].line;
     std::string name;
@@ -148,7 +153,7 @@ class BvhParser {
       }
       if (peek_is("JOINT")) {
         ++i_;
-        parse_joint(self);
+        parse_joint(self, depth + 1);
       } else if (peek_is("End")) {
         ++i_;
         expect("Site");

@@ -229,6 +229,9 @@ const unsigned char* view_data(const tg::Model& g, int view, const std::string& 
   return data.data() + bv.byteOffset;
 }
 
+// Values (count x components) of an accessor without a bufferView: 2^24 doubles = 128 MB.
+constexpr size_t kMaxZeroAccessorValues = size_t(1) << 24;
+
 Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
   if (index < 0 || index >= static_cast<int>(g.accessors.size()))
     fail(what + " refers to accessor " + std::to_string(index) + ", which does not exist");
@@ -242,6 +245,21 @@ Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
   if (!csize) fail(name + " has an unsupported component type " + std::to_string(a.componentType));
   const size_t elem = d.comps * csize;
   if (a.count > (1u << 28)) fail(name + " has too many elements (" + std::to_string(a.count) + ")");
+  // Sizes are checked before anything is allocated: a 200-byte file claiming 2^28 MAT4 elements
+  // must not ask for 32 GB of doubles. With a bufferView the data bounds the count; without one
+  // the accessor is zeros (plus sparse values), which no real model needs more of than this.
+  if (a.bufferView >= 0 && a.count > 0) {
+    size_t len = 0;
+    view_data(g, a.bufferView, name, &len);
+    const size_t stride = g.bufferViews[a.bufferView].byteStride ? g.bufferViews[a.bufferView].byteStride : elem;
+    const std::uint64_t need = static_cast<std::uint64_t>(a.byteOffset) + (a.count - 1) * static_cast<std::uint64_t>(stride) + elem;
+    if (need > len)
+      fail(name + " reads past the end of bufferView " + std::to_string(a.bufferView) + " (" + std::to_string(need) +
+           " > " + std::to_string(len) + " bytes)");
+  } else if (a.count * d.comps > kMaxZeroAccessorValues) {
+    fail(name + " has " + std::to_string(a.count) + " elements and no bufferView (at most " +
+         std::to_string(kMaxZeroAccessorValues / d.comps) + ")");
+  }
   d.count = static_cast<int>(a.count);
   d.v.assign(a.count * d.comps, 0.0);
   auto read_into = [&](const unsigned char* element, int row) {
@@ -253,10 +271,6 @@ Decoded read_accessor(const tg::Model& g, int index, const std::string& what) {
     const unsigned char* base = view_data(g, a.bufferView, name, &len);
     const auto& bv = g.bufferViews[a.bufferView];
     const size_t stride = bv.byteStride ? bv.byteStride : elem;
-    const std::uint64_t need = static_cast<std::uint64_t>(a.byteOffset) + (a.count - 1) * static_cast<std::uint64_t>(stride) + elem;
-    if (need > len)
-      fail(name + " reads past the end of bufferView " + std::to_string(a.bufferView) + " (" + std::to_string(need) +
-           " > " + std::to_string(len) + " bytes)");
     for (int i = 0; i < d.count; ++i) read_into(base + a.byteOffset + static_cast<size_t>(i) * stride, i);
   }
   if (a.sparse.isSparse) {

@@ -115,7 +115,11 @@ Result<RiggedModel> load_model(const fs::path& path, const LoadOptions& opts) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return bad_input(path.string(), "no such file");
   if (fs::is_directory(path, ec)) return bad_input(path.string(), "is a directory, not a model file");
-  if (fs::file_size(path, ec) == 0) return bad_input(path.string(), "empty file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size == 0) return bad_input(path.string(), "empty file");
+  if (!ec && opts.max_file_bytes && size > opts.max_file_bytes)
+    return bad_input(path.string(), "file of " + std::to_string(size) + " bytes exceeds the input limit of " +
+                                        std::to_string(opts.max_file_bytes) + " bytes");
   auto r = read_any(path, opts.sibling_animations);
   if (!r) return r;
   RiggedModel& m = r.value();

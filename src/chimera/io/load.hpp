@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Reading characters from files: one entry point that picks the reader by content and extension.
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -14,6 +15,10 @@ struct LoadOptions {
   std::vector<std::filesystem::path> extra_clips;
   // IQM: attach the animation-only files that the model's .cfg files list beside it.
   bool sibling_animations = true;
+  // Larger files are refused before reading: the readers hold the whole file and build tables of
+  // a few times its size, so this bounds their memory (1 GiB of OFF is ~20M triangles, far
+  // beyond what the later stages handle; docs/HARDENING.md). 0: no limit.
+  std::uintmax_t max_file_bytes = std::uintmax_t(1) << 30;
 };
 
 // Reads glTF (.glb/.gltf), IQM, OFF/COFF, BVH, and through assimp FBX, DAE, X, OBJ, PLY, STL.

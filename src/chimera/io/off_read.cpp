@@ -165,7 +165,7 @@ RiggedModel parse_off(std::string_view text) {
     const Line& l = lines[li++];
     const long n = integer(l, l.words[0], "corner count");
     if (n < 3) throw InputError(at(l) + "face " + std::to_string(f) + " has " + std::to_string(n) + " corners (need 3 or more)");
-    if (static_cast<long>(l.words.size()) < n + 1)
+    if (n > static_cast<long>(l.words.size()) - 1)  // not words < n + 1: n may be LONG_MAX
       throw InputError(at(l) + "face " + std::to_string(f) + " lists " + std::to_string(l.words.size() - 1) + " of its " +
                        std::to_string(n) + " corners");
     std::vector<int> idx(n);
