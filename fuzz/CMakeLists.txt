@@ -28,3 +28,18 @@ foreach(src ${FUZZ_TARGETS})
   list(APPEND CHIMERA_FUZZERS ${name})
 endforeach()
 add_custom_target(fuzzers DEPENDS ${CHIMERA_FUZZERS})
+
+# The io and core unit tests against the same sanitized library: ASan+UBSan coverage of every
+# reader in a few minutes, without the CGAL translation units a full -DCHIMERA_SANITIZE build
+# compiles (tests that need CGAL, *self_intersection*, stay in scripts/sanitize).
+find_package(GTest REQUIRED)
+foreach(stage io core)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${stage}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "self_intersection")
+  set(t test_${stage}_sanitized)
+  add_executable(${t} ${sources})
+  target_link_libraries(${t} PRIVATE chimera_fuzz_lib GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_options(${t} PRIVATE ${FUZZ_SAN})
+  target_compile_definitions(${t} PRIVATE CHIMERA_DATA_DIR="${CMAKE_SOURCE_DIR}/data"
+                             CHIMERA_TEST_DIR="${CMAKE_SOURCE_DIR}/tests")
+endforeach()
