@@ -56,9 +56,9 @@ struct IngestArgs {
   std::vector<std::string> anims;
   bool json = false;
   bool quiet = false;
-  // Inputs with more triangles are refused right after loading (0: no limit). Ingest costs about
-  // 1 KB of memory and 0.2 ms of CPU per triangle, growing slightly faster than linearly
-  // (docs/HARDENING.md): 4M keeps a run under ~6 GB and ~20 min on this machine.
+  // Inputs with more triangles are refused right after loading (0: no limit). Ingest needs about
+  // 1 KB of memory per triangle and CPU time growing as n^1.34 (0.22 ms per triangle at 875k;
+  // docs/HARDENING.md): 4M means ~4.5 GB and ~25 min of one core, beyond that it is hours.
   long max_triangles = 4'000'000;
 };
 int run_ingest(const IngestArgs& a);

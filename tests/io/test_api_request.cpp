@@ -55,7 +55,8 @@ TEST(ApiRequest, RefusesMalformedJsonAndWrongShapes) {
 }
 
 TEST(ApiRequest, RefusesNamesThatLeaveTheRepository) {
-  for (const char* name : {"../etc/passwd", "/abs", ".hidden", "a/b", "", "a b", "x\\y"})
+  // The last is the name x\y, escaped for JSON and C++.
+  for (const char* name : {"../etc/passwd", "/abs", ".hidden", "a/b", "", "a b", "x\\\\y"})
     EXPECT_TRUE(mentions(error_of(std::string(R"({"op":"inspect","entry":")") + name + "\"}"), "entry")) << name;
   EXPECT_TRUE(mentions(error_of(R"({"op":"merge","entry":"man","donor":"..","part":"head"})"), "donor"));
   EXPECT_TRUE(mentions(error_of(R"({"op":"inspect","entry":")" + std::string(200, 'a') + "\"}"), "longer"));
