@@ -16,7 +16,7 @@ struct LoadOptions {
   // IQM: attach the animation-only files that the model's .cfg files list beside it.
   bool sibling_animations = true;
   // Larger files are refused before reading: the readers hold the whole file and build tables of
-  // a few times its size, so this bounds their memory (1 GiB of OFF is ~20M triangles, far
+  // a few times its size, so this bounds their memory (1 GiB of OFF is ~25M triangles, far
   // beyond what the later stages handle; docs/HARDENING.md). 0: no limit.
   std::uintmax_t max_file_bytes = std::uintmax_t(1) << 30;
 };
