@@ -67,4 +67,19 @@ struct RepoArgs {
 };
 int run_repo(const RepoArgs& a);
 
+struct FabricateArgs {
+  std::string input;
+  std::string out;
+  std::string clip;
+  std::string poses_file;
+  int pose_count = 3;
+  double height_mm = 120.0;
+  double clearance_mm = 0.4;
+  std::vector<std::string> keep_joints;
+  std::vector<std::string> joint_types;  // NAME=ball|hinge
+  std::vector<int> drop_poses;
+  bool json = false;
+};
+int run_fabricate(const FabricateArgs& a);
+
 }  // namespace chimera::app

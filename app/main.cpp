@@ -85,6 +85,21 @@ int main(int argc, char** argv) {
   auto* crv = cr->add_subcommand("verify", "Check every entry against its file (exit 2 on a problem)");
   add_repo_opts(crv);
 
+  FabricateArgs fab;
+  auto* cf = app.add_subcommand("fabricate", "Print files of a posable figure that stands in every pose: pieces with "
+                                             "ball/hinge joints, a 3MF, posed previews and a report (mm, +Z up)");
+  cf->add_option("IN", fab.input, "Rigged model (.glb)")->required();
+  cf->add_option("--out", fab.out, "Output directory (replaced when it exists)")->required();
+  auto* fclip = cf->add_option("--clip", fab.clip, "Clip whose key poses must stand (default: the first clip)");
+  cf->add_option("--poses", fab.poses_file, "Poses file (JSON) instead of a clip")->excludes(fclip);
+  cf->add_option("--pose-count", fab.pose_count, "Key poses sampled from the clip")->capture_default_str();
+  cf->add_option("--height-mm", fab.height_mm, "Printed height")->capture_default_str();
+  cf->add_option("--clearance-mm", fab.clearance_mm, "Gap between moving surfaces")->capture_default_str();
+  cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");
+  cf->add_option("--joint", fab.joint_types, "Joint type override NAME=ball|hinge (repeatable)");
+  cf->add_option("--drop-pose", fab.drop_poses, "Leave out pose K (0-based) from balancing (repeatable)");
+  cf->add_flag("--json", fab.json, "Print the report as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -103,6 +118,7 @@ int main(int argc, char** argv) {
     if (*cc) return run_convert(convert);
     if (*cm) return run_merge(merge);
     if (*cg) return run_ingest(ingest);
+    if (*cf) return run_fabricate(fab);
     if (*cr) {
       for (auto* sc : {crl, crs, crm, crv})
         if (*sc) repo_args.command = sc->get_name();

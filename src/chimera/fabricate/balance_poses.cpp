@@ -1,0 +1,355 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "chimera/fabricate/balance_poses.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+#include "chimera/core/geometry.hpp"
+#include "chimera/core/point_index.hpp"
+#include "chimera/fabricate/solid_primitives.hpp"
+
+namespace chimera {
+
+std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+double polygon_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  if (poly.empty()) return -std::numeric_limits<double>::infinity();
+  auto seg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const Eigen::Vector2d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return (a + t * ab - p).norm();
+  };
+  if (poly.size() < 3) return -seg(poly.front(), poly.back());
+  bool inside = true;
+  double dist = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& a = poly[i];
+    const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
+    const Eigen::Vector2d e = b - a;
+    if (e.x() * (p - a).y() - e.y() * (p - a).x() < 0) inside = false;
+    dist = std::min(dist, seg(a, b));
+  }
+  return inside ? dist : -dist;
+}
+
+namespace {
+Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& p) {
+  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+}
+
+// The point of largest margin by a grid search refined around the best cell (the margin of a
+// convex polygon is concave, so this converges to its maximum).
+Eigen::Vector2d chebyshev_centre(const std::vector<Eigen::Vector2d>& poly, double& margin) {
+  Eigen::Vector2d lo = poly.front(), hi = poly.front();
+  for (const auto& q : poly) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  Eigen::Vector2d best = (lo + hi) / 2;
+  margin = polygon_margin(poly, best);
+  Eigen::Vector2d span = hi - lo;
+  Eigen::Vector2d c = best;
+  for (int level = 0; level < 6; ++level) {
+    const int n = 24;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const Eigen::Vector2d q = c - span / 2 + Eigen::Vector2d(span.x() * i / n, span.y() * j / n);
+        const double m = polygon_margin(poly, q);
+        if (m > margin) {
+          margin = m;
+          best = q;
+        }
+      }
+    c = best;
+    span /= 6;
+  }
+  return best;
+}
+}  // namespace
+
+Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
+                                    const BalanceOptions& o) {
+  if (pieces.empty()) return bad_input("", "no pieces to balance");
+  if (poses.empty()) return bad_input("", "no poses to balance");
+  BalanceResult res;
+  const int K = static_cast<int>(poses.size());
+  std::vector<MassProperties> mp;
+  for (const auto& p : pieces) mp.push_back(mass_properties(p.V, p.F));
+  // Support polygons and ground shifts.
+  res.poses.resize(K);
+  for (int k = 0; k < K; ++k) {
+    double ymin = std::numeric_limits<double>::infinity();
+    for (size_t p = 0; p < pieces.size(); ++p)
+      for (int i = 0; i < pieces[p].V.rows(); ++i) ymin = std::min(ymin, apply(poses[k][p], pieces[p].V.row(i).transpose()).y());
+    std::vector<Eigen::Vector2d> contact;
+    for (size_t p = 0; p < pieces.size(); ++p)
+      for (int i = 0; i < pieces[p].V.rows(); ++i) {
+        const Eigen::Vector3d q = apply(poses[k][p], pieces[p].V.row(i).transpose());
+        if (q.y() - ymin <= o.contact_tolerance) contact.emplace_back(q.x(), q.z());
+      }
+    auto& pb = res.poses[k];
+    pb.ground_shift = -ymin;
+    pb.support = convex_hull_2d(contact);
+    if (pb.support.size() >= 3)
+      pb.target = chebyshev_centre(pb.support, pb.target_margin);
+    else {
+      pb.target = pb.support.empty() ? Eigen::Vector2d::Zero() : pb.support.front();
+      pb.target_margin = 0;
+    }
+  }
+  // Voxels of the torso at rest.
+  const Mesh& torso = pieces[0];
+  const Box box = bounding_box(torso.V);
+  const double h = o.voxel > 0 ? o.voxel : box.size().maxCoeff() / 48;
+  res.voxel = h;
+  res.grid_origin = box.min;
+  const Eigen::Vector3i dims = ((box.size() / h).array().ceil().cast<int>() + 1).matrix();
+  auto centre = [&](int i, int j, int k) -> Eigen::Vector3d { return box.min + h * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5); };
+  // Column crossings along y for inside tests, triangles binned by column.
+  std::vector<std::vector<int>> bins(dims.x() * dims.z());
+  for (int f = 0; f < torso.F.rows(); ++f) {
+    Eigen::Vector3d lo = torso.V.row(torso.F(f, 0)), hi = lo;
+    for (int c = 1; c < 3; ++c) {
+      lo = lo.cwiseMin(torso.V.row(torso.F(f, c)).transpose());
+      hi = hi.cwiseMax(torso.V.row(torso.F(f, c)).transpose());
+    }
+    const int i0 = std::max(0, int(std::floor((lo.x() - box.min.x()) / h - 0.5)));
+    const int i1 = std::min(dims.x() - 1, int(std::ceil((hi.x() - box.min.x()) / h - 0.5)));
+    const int k0 = std::max(0, int(std::floor((lo.z() - box.min.z()) / h - 0.5)));
+    const int k1 = std::min(dims.z() - 1, int(std::ceil((hi.z() - box.min.z()) / h - 0.5)));
+    for (int i = i0; i <= i1; ++i)
+      for (int k = k0; k <= k1; ++k) bins[i * dims.z() + k].push_back(f);
+  }
+  // Surface samples no farther apart than s, for a conservative distance to the surface.
+  const double s = h / 2;
+  std::vector<Eigen::Vector3d> samples;
+  for (int f = 0; f < torso.F.rows(); ++f) {
+    const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
+    const double e = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+    const int n = std::max(1, int(std::ceil(e / s)));
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) samples.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+  }
+  MatrixX3d S(samples.size(), 3);
+  for (size_t i = 0; i < samples.size(); ++i) S.row(i) = samples[i].transpose();
+  const PointIndex index(S);
+  const double need = o.min_wall + h * std::sqrt(3.0) / 2 + s;
+  std::vector<Eigen::Vector3i> cand;
+  for (int i = 0; i < dims.x(); ++i)
+    for (int k = 0; k < dims.z(); ++k) {
+      // A slightly irrational offset keeps the ray off edges and vertices.
+      const double px = box.min.x() + h * (i + 0.5) + 1e-7 * h, pz = box.min.z() + h * (k + 0.5) + 1.3e-7 * h;
+      std::vector<double> ys;
+      for (int f : bins[i * dims.z() + k]) {
+        const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
+        const double d = (b.x() - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (b.z() - a.z());
+        if (std::abs(d) < 1e-300) continue;
+        const double u = ((px - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (pz - a.z())) / d;
+        const double v = ((b.x() - a.x()) * (pz - a.z()) - (px - a.x()) * (b.z() - a.z())) / d;
+        if (u < 0 || v < 0 || u + v > 1) continue;
+        ys.push_back(a.y() + u * (b.y() - a.y()) + v * (c.y() - a.y()));
+      }
+      std::sort(ys.begin(), ys.end());
+      for (int j = 0; j < dims.y(); ++j) {
+        const Eigen::Vector3d q = centre(i, j, k);
+        const auto above = std::upper_bound(ys.begin(), ys.end(), q.y()) - ys.begin();
+        if (above % 2 == 0) continue;
+        if (std::sqrt(index.nearest(q).second) < need) continue;
+        cand.emplace_back(i, j, k);
+      }
+    }
+  res.candidates = static_cast<int>(cand.size());
+  // Carving state.
+  const int N = static_cast<int>(cand.size());
+  std::vector<char> carved(N, 0), locked(N, 0);
+  std::unordered_map<long long, int> id;
+  auto key = [&](int i, int j, int k) { return (static_cast<long long>(i + 1) * (dims.y() + 2) + (j + 1)) * (dims.z() + 2) + (k + 1); };
+  for (int c = 0; c < N; ++c) id[key(cand[c].x(), cand[c].y(), cand[c].z())] = c;
+  double total = 0;
+  std::vector<Eigen::Vector3d> first(K, Eigen::Vector3d::Zero());
+  for (size_t p = 0; p < pieces.size(); ++p) total += mp[p].volume;
+  for (int k = 0; k < K; ++k)
+    for (size_t p = 0; p < pieces.size(); ++p) first[k] += mp[p].volume * apply(poses[k][p], mp[p].centroid);
+  const double hv = h * h * h;
+  int n_carved = 0;
+  Eigen::Vector3d carved_sum = Eigen::Vector3d::Zero();
+  auto com = [&](int k) -> Eigen::Vector3d {
+    const double m = total - n_carved * hv;
+    Eigen::Vector3d f = first[k];
+    if (n_carved) f -= n_carved * hv * apply(poses[k][0], carved_sum / n_carved);
+    return f / m;
+  };
+  auto margin = [&](int k) {
+    const Eigen::Vector3d c = com(k);
+    return polygon_margin(res.poses[k].support, Eigen::Vector2d(c.x(), c.z()));
+  };
+  for (int k = 0; k < K; ++k) {
+    res.poses[k].com_before = com(k);
+    res.poses[k].margin_before = margin(k);
+  }
+  auto set = [&](int c, bool on) {
+    if (carved[c] == on) return;
+    carved[c] = on;
+    const Eigen::Vector3d q = centre(cand[c].x(), cand[c].y(), cand[c].z());
+    n_carved += on ? 1 : -1;
+    carved_sum += on ? q : -q;
+  };
+  auto is_carved = [&](int i, int j, int k) {
+    auto it = id.find(key(i, j, k));
+    return it != id.end() && carved[it->second];
+  };
+  auto all_ok = [&]() {
+    for (int k = 0; k < K; ++k)
+      if (!(margin(k) >= o.min_margin)) return false;
+    return true;
+  };
+  // A pose with a degenerate support (fewer than three contacts) cannot stand, whatever is carved.
+  for (int round = 0; round < 8 && !all_ok(); ++round) {
+    bool progress = false;
+    while (!all_ok()) {
+      std::vector<Eigen::Vector2d> g(K);
+      for (int k = 0; k < K; ++k) {
+        const Eigen::Vector3d c = com(k);
+        g[k] = Eigen::Vector2d(c.x(), c.z()) - res.poses[k].target;  // (c0_k - c*_k)^perp-g
+      }
+      std::vector<std::pair<double, int>> order;
+      for (int c = 0; c < N; ++c) {
+        if (carved[c] || locked[c]) continue;
+        bool in_all = true;
+        double di = 0;
+        for (int k = 0; k < K && in_all; ++k) {
+          const Eigen::Vector3d qk = apply(poses[k][0], centre(cand[c].x(), cand[c].y(), cand[c].z()));
+          const double t = (Eigen::Vector2d(qk.x(), qk.z()) - res.poses[k].target).dot(g[k]);
+          if (g[k].squaredNorm() > 1e-18 && t <= 0) in_all = false;
+          di += t;  // Eq. d_i
+        }
+        if (in_all) order.emplace_back(di, c);
+      }
+      if (order.empty()) break;
+      std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      const size_t batch = std::max<size_t>(1, static_cast<size_t>(o.batch_fraction * order.size()));
+      for (size_t i = 0; i < batch && i < order.size(); ++i) set(order[i].second, true);
+      progress = true;
+    }
+    // Well-composed: no two carved voxels meeting only along an edge or at a corner (and no two
+    // kept ones so), or the voxel boundary would not be a 2-manifold. Un-carve and lock to fix.
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      for (int c = 0; c < N; ++c) {
+        if (!carved[c]) continue;
+        const Eigen::Vector3i v = cand[c];
+        for (int dx = -1; dx <= 0 && carved[c]; ++dx)
+          for (int dy = -1; dy <= 0 && carved[c]; ++dy)
+            for (int dz = -1; dz <= 0 && carved[c]; ++dz) {
+              bool b[2][2][2];
+              int count = 0;
+              for (int a = 0; a < 2; ++a)
+                for (int e = 0; e < 2; ++e)
+                  for (int f = 0; f < 2; ++f) count += b[a][e][f] = is_carved(v.x() + dx + a, v.y() + dy + e, v.z() + dz + f);
+              bool bad = false;
+              // C1 on the six faces of the block.
+              for (int ax = 0; ax < 3 && !bad; ++ax)
+                for (int side = 0; side < 2 && !bad; ++side) {
+                  bool q[2][2];
+                  for (int s1 = 0; s1 < 2; ++s1)
+                    for (int s2 = 0; s2 < 2; ++s2) {
+                      int idx[3];
+                      idx[ax] = side;
+                      idx[(ax + 1) % 3] = s1;
+                      idx[(ax + 2) % 3] = s2;
+                      q[s1][s2] = b[idx[0]][idx[1]][idx[2]];
+                    }
+                  if (q[0][0] == q[1][1] && q[0][1] == q[1][0] && q[0][0] != q[0][1]) bad = true;
+                }
+              // C2: an antipodal pair alone (or alone missing).
+              if (!bad && (count == 2 || count == 6))
+                for (int a = 0; a < 2 && !bad; ++a)
+                  for (int e = 0; e < 2 && !bad; ++e)
+                    for (int f = 0; f < 2 && !bad; ++f)
+                      if (b[a][e][f] == (count == 2) && b[1 - a][1 - e][1 - f] == (count == 2)) bad = true;
+              if (bad) {
+                set(c, false);
+                locked[c] = 1;
+                changed = true;
+              }
+            }
+      }
+    }
+    if (!progress) break;
+  }
+  for (int k = 0; k < K; ++k) {
+    res.poses[k].com_after = com(k);
+    res.poses[k].margin_after = margin(k);
+    if (!(res.poses[k].margin_after >= o.min_margin)) res.failing.push_back(k);
+  }
+  // The void: boundary faces of the carved voxels, outward (from carved to kept).
+  std::unordered_map<long long, int> corner;
+  std::vector<Eigen::Vector3d> P;
+  std::vector<Eigen::Vector3i> T;
+  auto vid = [&](int i, int j, int k) {
+    const long long kk = (static_cast<long long>(i) * (dims.y() + 2) + j) * (dims.z() + 2) + k;
+    auto it = corner.find(kk);
+    if (it != corner.end()) return it->second;
+    P.push_back(box.min + h * Eigen::Vector3d(i, j, k));
+    return corner[kk] = static_cast<int>(P.size()) - 1;
+  };
+  for (int c = 0; c < N; ++c) {
+    if (!carved[c]) continue;
+    res.carved.push_back(cand[c]);
+    for (int ax = 0; ax < 3; ++ax)
+      for (int side = 0; side < 2; ++side) {
+        Eigen::Vector3i nb = cand[c];
+        nb[ax] += side ? 1 : -1;
+        if (is_carved(nb.x(), nb.y(), nb.z())) continue;
+        const int b1 = (ax + 1) % 3, b2 = (ax + 2) % 3;
+        int quad[4];
+        const int off[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        for (int q = 0; q < 4; ++q) {
+          Eigen::Vector3i p = cand[c];
+          p[ax] += side;
+          p[b1] += off[q][0];
+          p[b2] += off[q][1];
+          quad[q] = vid(p.x(), p.y(), p.z());
+        }
+        if (side) {
+          T.emplace_back(quad[0], quad[1], quad[2]);
+          T.emplace_back(quad[0], quad[2], quad[3]);
+        } else {
+          T.emplace_back(quad[0], quad[2], quad[1]);
+          T.emplace_back(quad[0], quad[3], quad[2]);
+        }
+      }
+  }
+  res.void_mesh.V.resize(P.size(), 3);
+  for (size_t i = 0; i < P.size(); ++i) res.void_mesh.V.row(i) = P[i].transpose();
+  res.void_mesh.F.resize(T.size(), 3);
+  for (size_t i = 0; i < T.size(); ++i) res.void_mesh.F.row(i) = T[i].transpose();
+  res.carved_volume = n_carved * hv;
+  return res;
+}
+
+}  // namespace chimera

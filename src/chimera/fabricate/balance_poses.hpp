@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Multi-pose balancing by carving the torso piece's interior (paper section 5.2, Figure 7).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "chimera/core/mesh.hpp"
+#include "chimera/core/status.hpp"
+
+namespace chimera {
+
+// Lengths in the pieces' units (mm at print scale); +Y is up (gravity along -Y).
+struct BalanceOptions {
+  double voxel = 0.0;           // voxel edge; 0: the torso's longest side / 48
+  double min_wall = 1.6;        // material kept between any void and any surface of the torso
+  double contact_tolerance = 0.8;  // points this close to the ground touch it (a 0.2-0.3 mm FDM
+                                   // layer, elephant's foot and bed levelling are below it)
+  double min_margin = 1.0;      // every pose must reach this margin (mm) to count as standing
+  double batch_fraction = 0.02; // voxels carved between centre-of-mass updates, of the candidates
+};
+
+// A pose of the articulated print: each piece's rigid transform (4 by 4, rest -> posed). The
+// result is then dropped onto the ground (lowest point at y = 0) before anything is measured.
+using PiecePose = std::vector<Eigen::Matrix4d>;
+
+struct PoseBalance {
+  std::vector<Eigen::Vector2d> support;   // convex support polygon, (x, z) counter-clockwise
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  // c*_k: the point of largest margin
+  double target_margin = 0.0;
+  Eigen::Vector3d com_before = Eigen::Vector3d::Zero(), com_after = Eigen::Vector3d::Zero();
+  double margin_before = 0.0, margin_after = 0.0;  // signed distance of the projected COM to the
+                                                   // polygon's boundary, positive inside
+  double ground_shift = 0.0;                       // added to y to rest on the ground
+};
+
+struct BalanceResult {
+  std::vector<PoseBalance> poses;
+  std::vector<Eigen::Vector3i> carved;   // voxel indices (grid of the torso's rest pose)
+  Eigen::Vector3d grid_origin = Eigen::Vector3d::Zero();
+  double voxel = 0.0;
+  double carved_volume = 0.0;
+  Mesh void_mesh;                        // closed, outward: the carved region (empty if none)
+  std::vector<int> failing;              // poses that stay below min_margin
+  int candidates = 0;                    // voxels deep enough inside to be carvable
+};
+
+// Signed distance from p to the convex polygon (positive inside); a polygon of fewer than three
+// points is a segment or point and every p is outside it or on it.
+double polygon_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
+// Convex hull, counter-clockwise (Andrew's monotone chain).
+std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> pts);
+
+// pieces[0] is the torso, the only one carved. Voxels of the torso at rest, deeper than min_wall,
+// are carried rigidly by the torso's transform into every pose; they are carved by the paper's
+// heuristic until every pose reaches min_margin or no candidate is left (then `failing` names the
+// poses). The carved set is kept well-composed so that its voxel boundary is a closed 2-manifold.
+Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
+                                    const BalanceOptions& o = {});
+
+}  // namespace chimera
