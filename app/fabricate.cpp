@@ -116,6 +116,7 @@ json report_json(const FabricationResult& r, const FabricateOptions& o, const st
                      {"file", "poses/pose_" + std::to_string(r.pose_ids[k]) + ".stl"},
                      {"support_polygon_mm", poly},
                      {"target_com_xy_mm", ground(p.target)},
+                     {"tilt_to_rest_deg", r.tilt_deg[k]},
                      {"before", {{"com_mm", grounded(p.com_before)}, {"margin_mm", p.margin_before}}},
                      {"after", {{"com_mm", grounded(p.com_after)}, {"margin_mm", p.margin_after}}}});
   }

@@ -4,6 +4,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include "chimera/core/geometry.hpp"
@@ -37,7 +39,7 @@ std::vector<Mesh> split_components(const Mesh& m) {
 
 Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>& vertex_piece,
                                      const std::vector<PieceCut>& cuts, const CutPiecesOptions& o,
-                                     double* dropped_volume) {
+                                     double* dropped_volume, int* failed_cut) {
   const int np = static_cast<int>(cuts.size()) + 1;
   std::vector<int> parent(np, -1);
   for (const auto& c : cuts) {
@@ -85,8 +87,9 @@ Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>
     if (!child) return child.error();
     auto rest = solid_boolean(P, cutter(0.0), BooleanOp::Difference);
     if (!rest) return rest.error();
-    // Reunite stray components with their owners.
-    Mesh to_child, to_parent;
+    // Components on the wrong side of the cutter (a bit of the parent caught in the box, a
+    // part of the limb that leaves it) are left out and their volume reported: reuniting them
+    // means a union along coplanar cutter faces, which rounding to doubles can make touch itself.
     auto owner_is_child = [&](const Mesh& comp) {
       int yes = 0;
       for (int i = 0; i < comp.V.rows(); ++i) {
@@ -95,34 +98,34 @@ Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>
       }
       return 2 * yes > comp.V.rows();
     };
-    for (int side = 0; side < 2; ++side)
-      for (auto& comp : split_components(side == 0 ? *child : *rest)) {
-        if (std::abs(mass_properties(comp.V, comp.F).volume) < o.sliver_volume) continue;
-        append_mesh(owner_is_child(comp) ? to_child : to_parent, comp);
-      }
-    // Components of one side are disjoint, so appending is already their union; those that came
-    // from the other side touch it along the cutter's faces and need a real union.
-    // A stray that touches its owner only along a cutter face can make the union touch itself
-    // after rounding; such a stray is left out and its volume reported (dropped_volume).
-    auto unite = [&](Mesh& acc, const Mesh& add) -> Status {
-      for (auto& comp : split_components(add)) {
-        if (acc.F.rows() == 0) {
-          acc = comp;
-          continue;
-        }
-        auto u2 = solid_boolean(acc, comp, BooleanOp::Union);
-        if (!u2) {
-          if (dropped_volume) *dropped_volume += std::abs(mass_properties(comp.V, comp.F).volume);
-          continue;
-        }
-        acc = std::move(*u2);
-      }
-      return {};
-    };
     Mesh a, b;
-    if (auto st = unite(a, to_child); !st) return st.error();
-    if (auto st = unite(b, to_parent); !st) return st.error();
-    if (a.F.rows() == 0) return bad_input("", "a cut left its part empty");
+    double best_child = 0;
+    for (auto& comp : split_components(*child)) {
+      const double v = std::abs(mass_properties(comp.V, comp.F).volume);
+      if (v < o.sliver_volume) continue;
+      if (owner_is_child(comp) && v > best_child) {
+        if (dropped_volume && best_child > 0) *dropped_volume += best_child;
+        best_child = v;
+        a = comp;
+      } else if (dropped_volume) {
+        *dropped_volume += v;
+      }
+    }
+    for (auto& comp : split_components(*rest)) {
+      const double v = std::abs(mass_properties(comp.V, comp.F).volume);
+      if (v < o.sliver_volume) continue;
+      if (!owner_is_child(comp))
+        append_mesh(b, comp);
+      else if (dropped_volume)
+        *dropped_volume += v;
+    }
+    if (a.F.rows() == 0 || b.F.rows() == 0) {
+      if (failed_cut) *failed_cut = static_cast<int>(&c - cuts.data());
+      return bad_input("", a.F.rows() == 0 ? "a cut left its part empty" : "a cut left the part it was cut from empty");
+    }
+    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+      std::fprintf(stderr, "cut %d from %d: child %ld rest %ld -> child %ld parent %ld\n", c.child, c.parent,
+                   (long)child->F.rows(), (long)rest->F.rows(), (long)a.F.rows(), (long)b.F.rows());
     pieces[c.child] = std::move(a);
     pieces[c.parent] = std::move(b);
   }

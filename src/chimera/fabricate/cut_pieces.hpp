@@ -30,13 +30,14 @@ struct CutPiecesOptions {
 // Cuts the closed surface (V, F: #V by 3, #F by 3) into cuts.size() + 1 closed pieces. Each vertex
 // belongs to a piece (vertex_piece, #V): the one of its dominant bone group. A cut removes from its
 // parent piece the part inside a box that starts at the plane and spans the child's vertices near
-// it, and keeps as the child the part beyond the gap; a component that lands on the wrong side
-// (the box caught a bit of the parent, or the child leaves the box) is reunited with its owner by
-// majority of its vertices' nearest input vertex. Booleans are exact (solid_boolean). A stray
-// whose union with its owner fails is left out, its volume added to *dropped_volume.
+// it, and keeps as the child the part beyond the gap. Components are owned by the majority of
+// their vertices' nearest input vertex; one on the wrong side (the box caught a bit of the
+// parent, or the child leaves the box) is left out, its volume added to *dropped_volume. Booleans
+// are exact (solid_boolean). A cut that leaves either side empty (two joints closer than their
+// pieces) fails with *failed_cut set to its index.
 Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>& vertex_piece,
                                      const std::vector<PieceCut>& cuts, const CutPiecesOptions& o = {},
-                                     double* dropped_volume = nullptr);
+                                     double* dropped_volume = nullptr, int* failed_cut = nullptr);
 
 // The components of a mesh as separate meshes (unused vertices dropped).
 std::vector<Mesh> split_components(const Mesh& m);

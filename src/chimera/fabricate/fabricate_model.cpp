@@ -7,13 +7,17 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <cstdlib>
 #include <set>
+#include <sstream>
 
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/point_index.hpp"
 #include "chimera/core/skeleton.hpp"
+#include "chimera/io/formats.hpp"
 #include "chimera/fabricate/cross_section.hpp"
 #include "chimera/fabricate/cut_pieces.hpp"
+#include "chimera/fabricate/settle_pose.hpp"
 #include "chimera/fabricate/mesh_distance.hpp"
 #include "chimera/fabricate/solid_boolean.hpp"
 #include "chimera/fabricate/solid_primitives.hpp"
@@ -273,9 +277,18 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       if (!decisions[j].keep)
         return bad_input("", "--joint " + n + ": the joint is removed (" + decisions[j].reason + "); keep it with --keep-joint");
     }
-    // Pieces: one per kept joint, roots share piece 0.
-    std::vector<int> joint_piece(J, 0);
+    // A cut that swallows its parent piece means two kept joints closer than their pieces
+    // (rule 1 measured on the actual cut): the child joint is removed and the cut redone.
+    std::vector<int> joint_piece;
     std::vector<int> kept;
+    Result<std::vector<Mesh>> pieces = std::vector<Mesh>{};
+    for (int attempt = 0;; ++attempt) {
+    res.pieces.clear();
+    res.joints.clear();
+    res.dropped_volume = 0;
+    joint_piece.assign(J, 0);
+    kept.clear();
+    // Pieces: one per kept joint, roots share piece 0.
     res.pieces.push_back({});
     res.pieces[0].name = "torso";
     res.joints.resize(J);
@@ -327,6 +340,14 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       c.reach = std::max(2.0 * r_secs[j], 3.0);
       cuts.push_back(c);
     }
+    int failed = -1;
+    pieces = cut_pieces(surface, owner, cuts, {}, &res.dropped_volume, &failed);
+    if (pieces || failed < 0 || attempt > J) break;
+    const int j = res.pieces[cuts[failed].child].joint;
+    decisions[j].keep = false;
+    decisions[j].reason = "rule 1: its piece and its parent's overlap at the cut (" +
+                          res.pieces[cuts[failed].parent].name + ")";
+    }
     // Joint types from the relative rotations over the motion samples.
     auto globals = [&](const Pose& p) { return global_transforms(skel, p); };
     std::vector<std::vector<Eigen::Matrix4d>> motion_G, key_G;
@@ -355,10 +376,11 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       if (std::abs(fj.site.axis.dot(fj.site.normal)) > 0.99) fj.site.axis = fj.site.normal.unitOrthogonal();
       fj.centre = joint_centre(fj.site, o.joint);
     }
-    lap("skeleton");
-    auto pieces = cut_pieces(surface, owner, cuts, {}, &res.dropped_volume);
+
     if (!pieces) return pieces.error();
-    lap("cut");
+    lap("skeleton+cut");
+    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+      for (size_t i = 0; i < pieces->size(); ++i) std::fprintf(stderr, "piece %zu %s faces %ld\n", i, res.pieces[i].name.c_str(), (long)(*pieces)[i].F.rows());
     for (int j : kept) {
       auto& fj = res.joints[j];
       if (auto st = joint_geometry((*pieces)[fj.parent_piece], (*pieces)[fj.piece], fj.site, o.joint); !st) {
@@ -393,12 +415,53 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       }
       return T;
     };
-    for (const auto& G : key_G) res.piece_poses.push_back(piece_pose(G));
+    // Each pose comes to rest as the print would on a table.
+    std::vector<MassProperties> mps;
+    double total = 0;
+    for (const auto& pc : *pieces) {
+      mps.push_back(mass_properties(pc.V, pc.F));
+      total += mps.back().volume;
+    }
+    for (const auto& G : key_G) {
+      PiecePose T = piece_pose(G);
+      MatrixX3d P;
+      Eigen::Vector3d com = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < pieces->size(); ++i) {
+        const Mesh& m = (*pieces)[i];
+        MatrixX3d Q = (m.V * T[i].topLeftCorner<3, 3>().transpose()).rowwise() + T[i].topRightCorner<3, 1>().transpose();
+        MatrixX3d both(P.rows() + Q.rows(), 3);
+        both << P, Q;
+        P = std::move(both);
+        com += mps[i].volume * (T[i].topLeftCorner<3, 3>() * mps[i].centroid + T[i].topRightCorner<3, 1>());
+      }
+      SettleOptions so;
+      so.contact_tolerance = o.balance.contact_tolerance;
+      const Settled st = settle_pose(P, com / total, so);
+      for (auto& t : T) t = st.transform * t;
+      res.piece_poses.push_back(T);
+      res.tilt_deg.push_back(st.tilt_deg);
+      if (!st.ok)
+        return bad_input("", "pose " + std::to_string(res.pose_ids[res.piece_poses.size() - 1]) + " (" +
+                                 res.pose_names[res.piece_poses.size() - 1] + ") only rests after tipping " +
+                                 fmt("%.0f degrees", st.tilt_deg) + "; drop it with --drop-pose");
+    }
     auto bo = o.balance;
     bo.min_wall = o.min_wall_mm;
+    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+      for (size_t k = 0; k < res.piece_poses.size(); ++k)
+        for (size_t i = 0; i < res.pieces.size(); ++i)
+          std::fprintf(stderr, "pose %zu piece %zu (%s)\n%s\n", k, i, res.pieces[i].name.c_str(),
+                       [&] { std::ostringstream ss; ss << res.piece_poses[k][i]; return ss.str(); }().c_str());
     auto bal = balance_poses(*pieces, res.piece_poses, bo);
     if (!bal) return bal.error();
     res.balance = std::move(*bal);
+    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+      for (const auto& pb : res.balance.poses) {
+        std::fprintf(stderr, "support (%zu):", pb.support.size());
+        for (const auto& q : pb.support) std::fprintf(stderr, " (%.1f %.1f)", q.x(), q.y());
+        std::fprintf(stderr, "\n com %.1f %.1f %.1f margin %.1f -> %.1f\n", pb.com_before.x(), pb.com_before.y(),
+                     pb.com_before.z(), pb.margin_before, pb.margin_after);
+      }
     lap("balance");
     if (!res.balance.failing.empty()) {
       std::string names, margins;
@@ -421,8 +484,14 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
     res.min_wall = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < res.pieces.size(); ++i) {
       std::string why;
-      if (!is_valid_solid((*pieces)[i], &why))
+      if (!is_valid_solid((*pieces)[i], &why)) {
+        if (std::getenv("CHIMERA_DEBUG_FABRICATE")) {
+          for (const auto& c : split_components((*pieces)[i]))
+            std::fprintf(stderr, "component %ld faces volume %g valid %d\n", (long)c.F.rows(),
+                         mass_properties(c.V, c.F).volume, int(is_valid_solid(c)));
+        }
         return internal_error("", "piece " + res.pieces[i].name + " is not a valid solid: " + why);
+      }
       res.pieces[i].mesh = std::move((*pieces)[i]);
       res.pieces[i].volume = mass_properties(res.pieces[i].mesh.V, res.pieces[i].mesh.F).volume;
     }

@@ -72,7 +72,8 @@ struct FabricationResult {
   std::vector<FabricatedPiece> pieces;
   std::vector<int> pose_ids;            // indices into the input key poses (after --drop-pose)
   std::vector<std::string> pose_names;
-  std::vector<PiecePose> piece_poses;   // before grounding
+  std::vector<PiecePose> piece_poses;   // settled (tipped to rest), before grounding
+  std::vector<double> tilt_deg;         // how far each pose tipped to rest
   BalanceResult balance;
   std::vector<Mesh> posed;              // assembled, grounded, per kept pose
   double min_clearance = 0.0, min_wall = 0.0;
