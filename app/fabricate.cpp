@@ -92,6 +92,7 @@ json report_json(const FabricationResult& r, const FabricateOptions& o, const st
       e["mechanism_radius_mm"] = j.site.radius;
       e["centre_mm"] = zvec(j.centre);
       e["clearance_mm"] = j.clearance;
+      e["piece_gap_mm"] = j.piece_gap;
       e["wall_mm"] = j.wall;
       e["piece"] = r.pieces[j.piece].name;
       e["parent_piece"] = r.pieces[j.parent_piece].name;

@@ -77,15 +77,17 @@ Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>
     R.col(0) = u;
     R.col(1) = v;
     R.col(2) = n;
-    auto cutter = [&](double start) {
+    // The child's box is inset by the gap on every side, so where the box's sides cut through
+    // material (a shoulder in the chest) child and parent are apart by the gap there too.
+    auto cutter = [&](double start, double inset) {
       const Eigen::Vector2d m = (lo + hi) / 2;
       const Eigen::Vector3d centre = c.point + m.x() * u + m.y() * v + (start + big / 2) * n;
-      return box_solid(centre, R, Eigen::Vector3d((hi.x() - lo.x()) / 2, (hi.y() - lo.y()) / 2, big / 2));
+      return box_solid(centre, R, Eigen::Vector3d((hi.x() - lo.x()) / 2 - inset, (hi.y() - lo.y()) / 2 - inset, big / 2));
     };
     const Mesh& P = pieces[c.parent];
-    auto child = solid_boolean(P, cutter(c.gap), BooleanOp::Intersection);
+    auto child = solid_boolean(P, cutter(c.gap, c.gap), BooleanOp::Intersection);
     if (!child) return child.error();
-    auto rest = solid_boolean(P, cutter(0.0), BooleanOp::Difference);
+    auto rest = solid_boolean(P, cutter(0.0, 0.0), BooleanOp::Difference);
     if (!rest) return rest.error();
     // Components on the wrong side of the cutter (a bit of the parent caught in the box, a
     // part of the limb that leaves it) are left out and their volume reported: reuniting them

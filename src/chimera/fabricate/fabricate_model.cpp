@@ -497,8 +497,13 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
     }
     for (int j : kept) {
       auto& fj = res.joints[j];
+      // The mechanism's own surfaces (ball or knuckle and pin against socket), and apart from it
+      // the closest approach of the two pieces anywhere near the joint (a crease of the input
+      // surface, such as an armpit, can bring them closer than the clearance).
       fj.clearance = surface_gap(res.pieces[fj.piece].mesh, res.pieces[fj.parent_piece].mesh, fj.centre,
-                                 2 * fj.site.radius + o.joint.bump_radius + 2 * d);
+                                 1.3 * fj.site.radius + o.joint.bump_radius + 3 * d);
+      fj.piece_gap = surface_gap(res.pieces[fj.piece].mesh, res.pieces[fj.parent_piece].mesh, fj.centre,
+                                 3 * fj.site.radius + 4 * d);
       res.min_clearance = std::min(res.min_clearance, fj.clearance);
       res.min_wall = std::min(res.min_wall, fj.wall);
     }

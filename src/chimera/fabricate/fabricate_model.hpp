@@ -54,7 +54,8 @@ struct FabricatedJoint {
   JointMechanism mechanism;
   JointSite site;                // mm
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // the mechanism's centre of rotation
-  double clearance = 0.0;        // measured between the moving surfaces
+  double clearance = 0.0;        // measured between the mechanism's moving surfaces
+  double piece_gap = 0.0;        // closest approach of the two pieces within 3 radii
   double wall = 0.0;             // measured around the socket
 };
 
