@@ -501,7 +501,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       // the closest approach of the two pieces anywhere near the joint (a crease of the input
       // surface, such as an armpit, can bring them closer than the clearance).
       fj.clearance = surface_gap(res.pieces[fj.piece].mesh, res.pieces[fj.parent_piece].mesh, fj.centre,
-                                 1.3 * fj.site.radius + o.joint.bump_radius + 3 * d);
+                                 fj.site.radius + o.joint.bump_radius + 2 * d);
       fj.piece_gap = surface_gap(res.pieces[fj.piece].mesh, res.pieces[fj.parent_piece].mesh, fj.centre,
                                  3 * fj.site.radius + 4 * d);
       res.min_clearance = std::min(res.min_clearance, fj.clearance);

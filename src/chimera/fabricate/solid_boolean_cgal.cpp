@@ -11,8 +11,6 @@
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Surface_mesh.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -88,18 +86,6 @@ Result<Mesh> solid_boolean(const Mesh& a, const Mesh& b, BooleanOp op) {
     if (op == BooleanOp::Union) return a.F.rows() ? a : b;
     if (op == BooleanOp::Difference) return a;
     return Mesh{};
-  }
-  if (const char* dbg = std::getenv("CHIMERA_DEBUG_BOOLEAN")) {
-    static int n = 0;
-    for (int w = 0; w < 2; ++w) {
-      const Mesh& m = w ? b : a;
-      FILE* f = std::fopen((std::string(dbg) + "/op" + std::to_string(n) + (w ? "b" : "a") + ".off").c_str(), "w");
-      std::fprintf(f, "OFF\n%ld %ld 0\n", (long)m.V.rows(), (long)m.F.rows());
-      for (int i = 0; i < m.V.rows(); ++i) std::fprintf(f, "%.17g %.17g %.17g\n", m.V(i, 0), m.V(i, 1), m.V(i, 2));
-      for (int i = 0; i < m.F.rows(); ++i) std::fprintf(f, "3 %d %d %d\n", m.F(i, 0), m.F(i, 1), m.F(i, 2));
-      std::fclose(f);
-    }
-    std::fprintf(stderr, "boolean %d op %d\n", n++, int(op));
   }
   // Corefinement's precondition; CGAL crashes rather than fails on operands that break it.
   if (!is_valid_solid(a, &why)) return internal_error("", "boolean operand A " + why);

@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The whole stage on the bundled Fox (ingested as a repository entry would be), its Survey clip's
+// three key poses: every piece closed, every pose standing by an independent centre of mass with
+// the voids subtracted, joints with the requested clearance; then the CLI's files sliced by
+// PrusaSlicer with every layer present, and its errors.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "../cli/process.hpp"
+#include "chimera/fabricate/fabricate_model.hpp"
+#include "chimera/ingest/ingest_character.hpp"
+#include "chimera/io/load.hpp"
+#include "chimera/io/save.hpp"
+#include "solid_checks.hpp"
+
+using namespace chimera;
+using chimera::test::chimera_run;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kData = CHIMERA_DATA_DIR;
+
+const RiggedModel& fox() {
+  static RiggedModel m = [] {
+    auto loaded = io::load_model(kData / "fox/Fox.glb");
+    EXPECT_TRUE(loaded.ok());
+    auto in = ingest_character(*loaded);
+    EXPECT_TRUE(in.ok()) << in.error().what();
+    return in->model;
+  }();
+  return m;
+}
+
+fs::path fox_file() {
+  const fs::path p = fs::temp_directory_path() / "chimera-fabricate-fox.glb";
+  if (!fs::exists(p)) EXPECT_TRUE(io::save_model(fox(), p).ok());
+  return p;
+}
+}  // namespace
+
+TEST(FabricateReal, FoxSurveyPiecesClosedPosesStandJointsClear) {
+  const RiggedModel& m = fox();
+  const Clip* c = m.find_clip("Survey");
+  ASSERT_NE(c, nullptr);
+  FabricateOptions o;
+  auto r = fabricate_model(m, clip_poses(m, *c, 3), o);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  EXPECT_GE(r->pieces.size(), 3u);
+  for (const auto& p : r->pieces) EXPECT_EQ(test_checks::watertight_problem(p.mesh), "") << p.name;
+  ASSERT_EQ(r->posed.size(), 3u);
+  for (size_t k = 0; k < r->posed.size(); ++k) {
+    const Mesh& posed = r->posed[k];
+    const auto [vol, com] = test_checks::volume_and_centroid(posed);  // voids are inner shells
+    const double ymin = posed.V.col(1).minCoeff();
+    EXPECT_NEAR(ymin, 0.0, 1e-6);
+    std::vector<Eigen::Vector2d> contact;
+    for (int i = 0; i < posed.V.rows(); ++i)
+      if (posed.V(i, 1) <= ymin + o.balance.contact_tolerance) contact.emplace_back(posed.V(i, 0), posed.V(i, 2));
+    EXPECT_GT(test_checks::hull_depth(contact, Eigen::Vector2d(com.x(), com.z())), 0.0) << "pose " << k;
+  }
+  int hinges_or_balls = 0;
+  for (const auto& j : r->joints) {
+    if (!j.keep || j.parent_piece < 0) continue;
+    ++hinges_or_balls;
+    EXPECT_GE(j.wall, o.min_wall_mm - 1e-9) << j.name;
+  }
+  EXPECT_GE(hinges_or_balls, 2);
+  // The neck joint sits inside the body, clear of creases of the surface.
+  for (const auto& j : r->joints)
+    if (j.keep && j.name == "b_Neck_04") EXPECT_GE(j.clearance, o.joint.clearance - 1e-9);
+}
+
+TEST(FabricateReal, CliWritesSliceablePrintFiles) {
+  const fs::path out = fs::temp_directory_path() / "chimera-fabricate-cli";
+  fs::remove_all(out);
+  auto run = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--clip", "Survey"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  ASSERT_TRUE(fs::exists(out / "print.3mf"));
+  ASSERT_TRUE(fs::exists(out / "poses/pose_0.stl"));
+  std::ifstream in(out / "report.json");
+  const auto rep = nlohmann::json::parse(in);
+  EXPECT_EQ(rep["poses"].size(), 3u);
+  for (const auto& p : rep["poses"]) EXPECT_GT(p["after"]["margin_mm"].get<double>(), 0.0);
+  EXPECT_FALSE(rep["joints"].empty());
+  if (std::system("command -v prusa-slicer >/dev/null 2>&1") != 0) GTEST_SKIP() << "prusa-slicer not installed";
+  std::vector<fs::path> files{out / "print.3mf"};
+  for (const auto& e : fs::directory_iterator(out / "pieces")) files.push_back(e.path());
+  for (const auto& f : files) {
+    const fs::path g = fs::temp_directory_path() / "chimera-fabricate-slice.gcode";
+    fs::remove(g);
+    const std::string cmd = "prusa-slicer --loglevel=1 --layer-height 0.2 --first-layer-height 0.2 --export-gcode "
+                            "--center 100,100 --output '" + g.string() + "' '" + f.string() + "' >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << f;
+    // Every layer present: as many layer changes as the part's height allows.
+    std::ifstream gc(g);
+    std::string line;
+    int layers = 0;
+    double zmax = 0;
+    while (std::getline(gc, line)) {
+      if (line.rfind(";LAYER_CHANGE", 0) == 0) ++layers;
+      if (line.rfind(";Z:", 0) == 0) zmax = std::max(zmax, std::stod(line.substr(3)));
+    }
+    EXPECT_GT(layers, 0) << f;
+    EXPECT_GE(layers, static_cast<int>(zmax / 0.2) - 1) << f;
+  }
+}
+
+TEST(FabricateReal, BadInputsFailWithoutFiles) {
+  const fs::path out = fs::temp_directory_path() / "chimera-fabricate-bad";
+  fs::remove_all(out);
+  auto unknown = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--keep-joint", "nope"});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("no joint named 'nope'"), std::string::npos) << unknown.err;
+  auto tiny = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--height-mm", "15",
+                           "--keep-joint", "b_Head_05"});
+  EXPECT_EQ(tiny.exit_code, 2);
+  EXPECT_NE(tiny.err.find("no room"), std::string::npos) << tiny.err;
+  auto unrigged = chimera_run({"fabricate", (kData / "camel/camel.off").string(), "--out", out.string()});
+  EXPECT_EQ(unrigged.exit_code, 2);
+  EXPECT_EQ(std::count(unrigged.err.begin(), unrigged.err.end(), '\n'), 1) << unrigged.err;
+  RiggedModel still = fox();
+  still.clips.clear();
+  const fs::path still_file = fs::temp_directory_path() / "chimera-fabricate-still.glb";
+  ASSERT_TRUE(io::save_model(still, still_file).ok());
+  auto no_poses = chimera_run({"fabricate", still_file.string(), "--out", out.string()});
+  EXPECT_EQ(no_poses.exit_code, 2);
+  EXPECT_NE(no_poses.err.find("no clip"), std::string::npos) << no_poses.err;
+  EXPECT_FALSE(fs::exists(out));
+}
