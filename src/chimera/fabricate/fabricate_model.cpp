@@ -227,8 +227,13 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       if (len <= 0) len = 2 * std::max(facts[j].sphere.radius, 1.0);
       CrossSection best;
       double best_ratio = -1;
-      for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}) {
-        const auto cs = cross_section(V, F, origin[j] + t * len * dir[j], dir[j]);
+      // Candidates down the bone, then (joint origins of some rigs sit outside the surface) the
+      // fitted sphere's centre.
+      std::vector<Eigen::Vector3d> at;
+      for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}) at.push_back(origin[j] + t * len * dir[j]);
+      at.push_back(facts[j].sphere.centre);
+      for (const auto& x : at) {
+        const auto cs = cross_section(V, F, x, dir[j]);
         if (!cs.found) continue;
         int on = 0;
         for (const auto& q : cs.loop) on += descends(dom[vindex.nearest(q).first], j);
