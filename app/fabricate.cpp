@@ -214,15 +214,17 @@ int run_fabricate(const FabricateArgs& a) {
   fs::create_directories(tmp / "poses", ec);
   if (ec) return fail(bad_input(out.string(), "cannot create the output directory: " + ec.message()));
   std::vector<Mesh> print;
-  std::vector<std::string> names;
   for (const auto& p : r->pieces) {
     RiggedModel pm;
     pm.mesh = z_up(p.mesh);
     if (auto s = io::write_stl(pm, tmp / "pieces" / (safe_name(p.name) + ".stl")); !s) return fail(s.error());
     print.push_back(pm.mesh);
-    names.push_back(p.name);
   }
-  if (auto s = io::write_3mf_objects(print, names, tmp / "print.3mf"); !s) return fail(s.error());
+  // One object holding every piece: slicers drop each object onto the bed on its own, which
+  // would take the assembly apart; printed in place, the pieces keep their joints' clearances.
+  Mesh assembly;
+  for (const auto& m : print) append_mesh(assembly, m);
+  if (auto s = io::write_3mf_objects({assembly}, {"assembly"}, tmp / "print.3mf"); !s) return fail(s.error());
   for (size_t k = 0; k < r->posed.size(); ++k) {
     RiggedModel pm;
     pm.mesh = z_up(r->posed[k]);

@@ -47,6 +47,7 @@ TEST(FabricateReal, FoxSurveyPiecesClosedPosesStandJointsClear) {
   const Clip* c = m.find_clip("Survey");
   ASSERT_NE(c, nullptr);
   FabricateOptions o;
+  o.height_mm = 160;  // at 120 mm the Fox's lower legs (4.6 mm inradius) cannot hold a 2 mm ball
   auto r = fabricate_model(m, clip_poses(m, *c, 3), o);
   ASSERT_TRUE(r.ok()) << r.error().what();
   EXPECT_GE(r->pieces.size(), 3u);
@@ -67,17 +68,16 @@ TEST(FabricateReal, FoxSurveyPiecesClosedPosesStandJointsClear) {
     if (!j.keep || j.parent_piece < 0) continue;
     ++hinges_or_balls;
     EXPECT_GE(j.wall, o.min_wall_mm - 1e-9) << j.name;
+    EXPECT_GE(j.clearance, o.joint.clearance - 1e-9) << j.name;
+    EXPECT_GE(j.piece_gap, o.joint.clearance - 1e-9) << j.name;
   }
-  EXPECT_GE(hinges_or_balls, 2);
-  // The neck joint sits inside the body, clear of creases of the surface.
-  for (const auto& j : r->joints)
-    if (j.keep && j.name == "b_Neck_04") EXPECT_GE(j.clearance, o.joint.clearance - 1e-9);
+  EXPECT_GE(hinges_or_balls, 5);  // neck, tail, two forelegs, two hind legs
 }
 
 TEST(FabricateReal, CliWritesSliceablePrintFiles) {
   const fs::path out = fs::temp_directory_path() / "chimera-fabricate-cli";
   fs::remove_all(out);
-  auto run = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--clip", "Survey"});
+  auto run = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--clip", "Survey", "--height-mm", "160"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   ASSERT_TRUE(fs::exists(out / "print.3mf"));
   ASSERT_TRUE(fs::exists(out / "poses/pose_0.stl"));
@@ -90,28 +90,50 @@ TEST(FabricateReal, CliWritesSliceablePrintFiles) {
   std::vector<fs::path> files{out / "print.3mf"};
   for (const auto& e : fs::directory_iterator(out / "pieces")) files.push_back(e.path());
   for (const auto& f : files) {
+    // Expected height: the piece's (or the assembly's) z extent from the file itself.
+    double height = 0;
+    if (f.extension() == ".stl") {
+      std::ifstream s(f, std::ios::binary);
+      char head[80];
+      std::uint32_t n = 0;
+      s.read(head, 80);
+      s.read(reinterpret_cast<char*>(&n), 4);
+      float lo = 1e30f, hi = -1e30f;
+      for (std::uint32_t t = 0; t < n; ++t) {
+        float d[12];
+        char attr[2];
+        s.read(reinterpret_cast<char*>(d), 48);
+        s.read(attr, 2);
+        for (int k : {5, 8, 11}) {
+          lo = std::min(lo, d[k]);
+          hi = std::max(hi, d[k]);
+        }
+      }
+      height = hi - lo;
+    } else {
+      height = rep["height_mm"].get<double>();
+    }
     const fs::path g = fs::temp_directory_path() / "chimera-fabricate-slice.gcode";
     fs::remove(g);
-    const std::string cmd = "prusa-slicer --loglevel=1 --layer-height 0.2 --first-layer-height 0.2 --export-gcode "
-                            "--center 100,100 --output '" + g.string() + "' '" + f.string() + "' >/dev/null 2>&1";
+    // Supports: printed in place, the torso rests on its legs' joints, not on the bed.
+    const std::string cmd = "prusa-slicer --loglevel=1 --support-material --layer-height 0.2 --first-layer-height 0.2 "
+                            "--export-gcode --center 100,100 --output '" + g.string() + "' '" + f.string() + "' >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << f;
-    // Every layer present: as many layer changes as the part's height allows.
     std::ifstream gc(g);
     std::string line;
     int layers = 0;
-    double zmax = 0;
-    while (std::getline(gc, line)) {
+    while (std::getline(gc, line))
       if (line.rfind(";LAYER_CHANGE", 0) == 0) ++layers;
-      if (line.rfind(";Z:", 0) == 0) zmax = std::max(zmax, std::stod(line.substr(3)));
-    }
-    EXPECT_GT(layers, 0) << f;
-    EXPECT_GE(layers, static_cast<int>(zmax / 0.2) - 1) << f;
+    EXPECT_GE(layers, static_cast<int>(height / 0.2) - 1) << f << " height " << height;
   }
 }
 
 TEST(FabricateReal, BadInputsFailWithoutFiles) {
   const fs::path out = fs::temp_directory_path() / "chimera-fabricate-bad";
   fs::remove_all(out);
+  auto at120 = chimera_run({"fabricate", fox_file().string(), "--out", out.string()});
+  EXPECT_EQ(at120.exit_code, 2);
+  EXPECT_NE(at120.err.find("raise --height-mm"), std::string::npos) << at120.err;
   auto unknown = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--keep-joint", "nope"});
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("no joint named 'nope'"), std::string::npos) << unknown.err;

@@ -64,7 +64,7 @@ Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>
       if (!in_subtree(vertex_piece[i], c.child)) continue;
       const Eigen::Vector3d x = surface.V.row(i).transpose() - c.point;
       const double h = x.dot(n);
-      if (h < -0.25 * c.reach || h > c.reach) continue;
+      if (h < -0.25 * c.reach) continue;
       const Eigen::Vector2d q(x.dot(u), x.dot(v));
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);

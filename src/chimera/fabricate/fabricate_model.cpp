@@ -230,7 +230,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       // Candidates down the bone, then (joint origins of some rigs sit outside the surface) the
       // fitted sphere's centre.
       std::vector<Eigen::Vector3d> at;
-      for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}) at.push_back(origin[j] + t * len * dir[j]);
+      for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8}) at.push_back(origin[j] + t * len * dir[j]);
       at.push_back(facts[j].sphere.centre);
       for (const auto& x : at) {
         const auto cs = cross_section(V, F, x, dir[j]);
@@ -244,6 +244,9 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
         }
         if (ratio >= 0.9) break;
       }
+      // A loop that is mostly someone else's surface (a shoulder plane through the chest) is not
+      // the limb's section: no site of its own.
+      if (best_ratio < 0.5) best.found = false;
       JointSite& site = sites[j];
       site.point = best.found ? best.centroid : origin[j];
       site.normal = dir[j];
@@ -256,14 +259,31 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       double R = o.ball_fill * (best.inradius - d - o.joint.bump_radius - o.min_wall_mm);
       while (R >= o.min_ball_radius_mm && wall_for(R) < o.min_wall_mm) R *= 0.92;
       if (R < o.min_ball_radius_mm || !best.found) {
+        // A part boundary whose joint has no room (a thigh merged into the flank) moves down to
+        // the next joint of the part, as long as there is one.
+        const auto kids = children(j);
+        if (facts[j].critical && !facts[j].user && !kids.empty()) {
+          const int k = kids.front();
+          facts[k].critical = true;
+          facts[k].part = facts[j].part;
+          decisions[k].keep = true;
+          decisions[k].reason = "critical: boundary of part " + facts[j].part + ", moved down from " +
+                                skel.joints[j].name + " (no room there)";
+          facts[j].critical = false;
+          decisions[j].keep = false;
+          decisions[j].reason = "critical joint without room for a mechanism; the boundary moves to " + skel.joints[k].name;
+          continue;
+        }
         if (forced(j))
           return bad_input("", "joint " + skel.joints[j].name + ": at " + fmt("%.0f mm", o.height_mm) +
-                                   " its section leaves no room for a " +
+                                   (best.found ? " its section leaves no room for a " : " no section of its own along its bone holds a ") +
                                    fmt("%.1f mm ball with %.1f mm walls", o.min_ball_radius_mm, o.min_wall_mm) +
                                    "; raise --height-mm (kept because: " + decisions[j].reason + ")");
         decisions[j].keep = false;
-        decisions[j].reason = "rule 3: its section (inradius " + fmt("%.1f mm", best.inradius) + ") leaves no room for a " +
-                              fmt("%.1f mm ball with %.1f mm walls", o.min_ball_radius_mm, o.min_wall_mm);
+        decisions[j].reason = best.found ? "rule 3: its section (inradius " + fmt("%.1f mm", best.inradius) +
+                                               ") leaves no room for a " +
+                                               fmt("%.1f mm ball with %.1f mm walls", o.min_ball_radius_mm, o.min_wall_mm)
+                                         : std::string("rule 3: no cross-section of its own along its bone");
         continue;
       }
       site.radius = R;
