@@ -65,7 +65,9 @@ int main(int argc, char** argv) {
   for (int i = 0; i < levels; ++i) subdivide(m);
   const Clip* c = m.find_clip("Survey");
   const auto t0 = std::chrono::steady_clock::now();
-  auto r = fabricate_model(m, clip_poses(m, *c, 3));
+  FabricateOptions o;
+  o.height_mm = 160;  // the Fox's lower legs hold a 2 mm ball from about 150 mm up
+  auto r = fabricate_model(m, clip_poses(m, *c, 3), o);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r) return std::fprintf(stderr, "fabricate: %s\n", r.error().what().c_str()), 1;
   std::printf("fox x%d: %d triangles, %zu pieces, 3 poses: %.2f s total\n", levels, m.mesh.num_faces(), r->pieces.size(), total);
