@@ -38,7 +38,8 @@ json ground(const Eigen::Vector2d& p) { return {p.x(), -p.y()}; }
 json zvec(const Eigen::Vector3d& v) { return {v.x(), -v.z(), v.y()}; }
 
 // {"poses": [{"name": "...", "joints": {"NAME": {"rotation": [x, y, z, w], "translation": [...]}}}]}
-// Rotations are the joints' local rotations (as in glTF); unnamed joints keep their rest pose.
+// Rotations are the joints' local rotations (as in glTF), or "rotate_deg": [x, y, z] turns from the
+// rest rotation about the joint's local axes; unnamed joints keep their rest pose.
 Result<PoseSet> read_poses(const std::string& path, const Skeleton& sk) {
   std::ifstream in(path);
   if (!in) return bad_input(path, "cannot read the poses file");
@@ -63,6 +64,13 @@ Result<PoseSet> read_poses(const std::string& path, const Skeleton& sk) {
             Eigen::Quaterniond q(r.at(3).get<double>(), r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>());
             if (!(q.norm() > 0.5)) return bad_input(path, "joint '" + name + "': rotation is not a unit quaternion");
             pose[k].r = q.normalized();
+          }
+          if (v.contains("rotate_deg")) {  // turn from the rest rotation, x then y then z, local axes
+            const auto& e = v["rotate_deg"];
+            const double deg = M_PI / 180;
+            pose[k].r = sk.joints[k].rest.r * Eigen::AngleAxisd(e.at(2).get<double>() * deg, Eigen::Vector3d::UnitZ()) *
+                        Eigen::AngleAxisd(e.at(1).get<double>() * deg, Eigen::Vector3d::UnitY()) *
+                        Eigen::AngleAxisd(e.at(0).get<double>() * deg, Eigen::Vector3d::UnitX());
           }
           if (v.contains("translation")) {
             const auto& t = v["translation"];

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "../cli/process.hpp"
@@ -15,6 +16,7 @@
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
+#include "chimera/merge/merge_part.hpp"
 #include "solid_checks.hpp"
 
 using namespace chimera;
@@ -152,4 +154,56 @@ TEST(FabricateReal, BadInputsFailWithoutFiles) {
   EXPECT_EQ(no_poses.exit_code, 2);
   EXPECT_NE(no_poses.err.find("no clip"), std::string::npos) << no_poses.err;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// The centaur of tests/merge (man's torso onto the elephant in place of its neck and head), in three
+// poses of its human arms and neck.
+TEST(FabricateReal, CentaurPiecesClosedPosesStand) {
+  auto ingest = [](const char* rel) {
+    auto loaded = io::load_model(kData / rel);
+    EXPECT_TRUE(loaded.ok());
+    auto in = ingest_character(*loaded);
+    if (!in.ok() && in.error().message.find("not a solid") != std::string::npos) {
+      IngestOptions o;  // as tests/merge: man.off is wrapped rather than kept self-intersecting
+      o.watertight.keep_closed_self_intersecting = false;
+      in = ingest_character(*loaded, o);
+    }
+    EXPECT_TRUE(in.ok()) << in.error().what();
+    return in->model;
+  };
+  RiggedModel elephant = ingest("elephant/elephant.off"), man = ingest("man/man.off");
+  PartMergeOptions mo;
+  mo.onto = "neck";
+  auto merged = merge_part(elephant, man, "torso", mo);
+  ASSERT_TRUE(merged.ok()) << merged.error().what();
+  const RiggedModel& m = merged->model;
+  PoseSet ps;
+  for (double a : {-80.0, 80.0, 0.0}) {
+    Pose p = rest_pose(m.skeleton);
+    for (const auto& [name, deg] : std::vector<std::pair<std::string, double>>{
+             {"upper_arm.L.001", a}, {"upper_arm.R.001", a}, {"neck", -a / 2}}) {
+      const int j = m.skeleton.find(name);
+      ASSERT_GE(j, 0) << name;
+      p[j].r = m.skeleton.joints[j].rest.r * Eigen::AngleAxisd(deg * M_PI / 180, Eigen::Vector3d::UnitX());
+    }
+    ps.key.push_back(p);
+    ps.names.push_back("arms " + std::to_string(static_cast<int>(a)));
+  }
+  FabricateOptions o;
+  auto r = fabricate_model(m, ps, o);
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  EXPECT_GE(r->pieces.size(), 5u);
+  for (const auto& p : r->pieces) EXPECT_EQ(test_checks::watertight_problem(p.mesh), "") << p.name;
+  for (size_t k = 0; k < r->posed.size(); ++k) {
+    const auto [vol, com] = test_checks::volume_and_centroid(r->posed[k]);
+    std::vector<Eigen::Vector2d> contact;
+    for (int i = 0; i < r->posed[k].V.rows(); ++i)
+      if (r->posed[k].V(i, 1) <= o.balance.contact_tolerance) contact.emplace_back(r->posed[k].V(i, 0), r->posed[k].V(i, 2));
+    EXPECT_GT(test_checks::hull_depth(contact, Eigen::Vector2d(com.x(), com.z())), 0.0) << "pose " << k;
+  }
+  for (const auto& j : r->joints)
+    if (j.keep && j.parent_piece >= 0) {
+      EXPECT_GE(j.clearance, o.joint.clearance - 1e-9) << j.name;
+      EXPECT_GE(j.wall, o.min_wall_mm - 1e-9) << j.name;
+    }
 }
