@@ -7,12 +7,10 @@
 #include <iostream>
 #include <set>
 
+#include "chimera/animate/automatic_clip.hpp"
 #include "chimera/animate/carry_clips.hpp"
 #include "chimera/animate/gait.hpp"
-#include "chimera/animate/layer_clips.hpp"
-#include "chimera/animate/limb_chains.hpp"
 #include "chimera/animate/retarget_bvh.hpp"
-#include "chimera/animate/tail_sway.hpp"
 #include "chimera/animate/wing_flap.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
@@ -27,26 +25,21 @@ Error in_file(Error e, const std::string& file) {
   return e;
 }
 
-// A gait with whatever tail and wings the creature has moving on top.
-Result<Clip> gait_with_layers(const RiggedModel& m, GaitKind kind, nlohmann::json& info) {
-  GaitOptions go;
-  go.kind = kind;
-  auto g = gait(m, go);
+void describe(const AutomaticClip& a, nlohmann::json& info) {
+  if (a.mode != "walk" && a.mode != "trot") return;
+  info["legs"] = a.legs;
+  info["period_s"] = a.period;
+  info["speed"] = a.speed;
+  info["crouch"] = a.crouch;
+  if (a.tail) info["tail"] = true;
+  if (a.wings) info["wings"] = true;
+}
+
+Result<Clip> gait_clip(const RiggedModel& m, GaitKind kind, nlohmann::json& info) {
+  auto g = gait_with_layers(m, kind);
   if (!g) return g.error();
-  info["legs"] = g->legs.size();
-  info["period_s"] = g->period;
-  info["speed"] = g->speed;
-  info["crouch"] = g->crouch;
-  std::vector<Clip> layers;
-  TailSwayOptions to;
-  to.period = g->period;
-  if (auto t = tail_sway(m, to)) layers.push_back(std::move(*t)), info["tail"] = true;
-  WingFlapOptions wo;
-  wo.period = g->period / 2;
-  wo.cycles = 2;
-  wo.amplitude_deg = 10;  // wings folded-ish while walking: a small beat, not flight
-  if (auto w = wing_flap(m, wo)) layers.push_back(std::move(*w)), info["wings"] = true;
-  return layer_clips(g->clip, layers);
+  describe(*g, info);
+  return std::move(g->clip);
 }
 
 }  // namespace
@@ -96,24 +89,23 @@ int run_animate(const AnimateArgs& a) {
     clip = std::move(rt->clip);
   } else if (!a.gait.empty()) {
     mode = a.gait;
-    clip = gait_with_layers(m, a.gait == "walk" ? GaitKind::Walk : GaitKind::Trot, info);
+    clip = gait_clip(m, a.gait == "walk" ? GaitKind::Walk : GaitKind::Trot, info);
   } else if (a.flap) {
     mode = "flap";
     clip = wing_flap(m);
   } else if (!m.clips.empty() || !m.source_clips.empty()) {
     mode = "carry";
     clip = carry("");
-  } else if (!limb_chains(m.skeleton, leg_families()).empty()) {
-    mode = "walk";
-    clip = gait_with_layers(m, GaitKind::Walk, info);
-  } else if (!limb_chains(m.skeleton, {"wing"}).empty()) {
-    mode = "flap";
-    clip = wing_flap(m);
-  } else if (!limb_chains(m.skeleton, {"tail"}).empty()) {
-    mode = "tail_sway";
-    clip = tail_sway(m);
   } else {
-    return report(bad_input(a.in, "nothing to animate: no clip, no source clip and no joint labelled leg, wing or tail"));
+    auto ac = automatic_clip(m);
+    if (!ac) {
+      Error e = ac.error();
+      e.file = a.in;  // the library names the model; the user named this file
+      return report(e);
+    }
+    mode = ac->mode;
+    describe(*ac, info);
+    clip = std::move(ac->clip);
   }
   if (!clip) return report(in_file(clip.error(), a.in));
 

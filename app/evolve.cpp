@@ -27,6 +27,7 @@
 #include "chimera/evolve/evolve_set.hpp"
 #include "chimera/evolve/render_thumbnail.hpp"
 #include "chimera/io/load.hpp"
+#include "chimera/animate/automatic_clip.hpp"
 #include "chimera/io/save.hpp"
 #include "chimera/repo/repository.hpp"
 #include "cli.hpp"
@@ -39,7 +40,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // The one place suggestions become files (the animate stage will add clips here).
-Status write_suggestion_glb(const RiggedModel& m, const fs::path& file) { return io::save_model(m, file); }
+// A suggestion with parts from other sources, or without a clip of its own (its main body came
+// from an unrigged mesh), gets the automatic clip first (animate/automatic_clip.hpp: its sources'
+// clips carried over, else a walk, flap or sway), so that every suggestion opens animated with
+// all its parts moving; one that cannot move keeps what it has.
+Status write_suggestion_glb(const RiggedModel& m, const fs::path& file) {
+  if (!m.clips.empty() && m.source_clips.empty()) return io::save_model(m, file);
+  RiggedModel animated = m;
+  if (auto c = automatic_clip(m)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+  return io::save_model(animated, file);
+}
 
 // "CesiumMan", "cesium_man" and "cesium-man" all name the same entry.
 std::string name_key(const std::string& s) {

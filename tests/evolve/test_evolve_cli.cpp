@@ -142,7 +142,10 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
       const json th = node_json("three_load.mjs", glb, &log);
       ASSERT_TRUE(th.is_object()) << log;
       EXPECT_GE(th["skinned_meshes"].get<int>(), 1) << glb;
-      EXPECT_EQ(th["clips"].size(), m->clips.size()) << glb;
+      // Every suggestion moves: main's clips or the automatic one (animate stage) first, then
+      // its parts' source clips as "SOURCE:CLIP" animations.
+      EXPECT_GE(m->clips.size(), 1u) << glb;
+      EXPECT_EQ(th["clips"].size(), m->clips.size() + m->source_clips.size()) << glb;
     } else {
       ADD_FAILURE() << "node or tests/external/node_modules missing: run scripts/bootstrap";
     }
