@@ -220,7 +220,9 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   shifted_part.V.rowwise() += out.part_shift.transpose();
   auto plain = bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
   // A part running into main is that whatever the seam; a seam without slivers needs no warp.
-  if (naive || !opts.warp || (plain && plain->quality.min_angle_deg >= opts.warp_options.below_min_angle) ||
+  // Without refinement and smoothing the caller asked for the bridge as placed: no warp either.
+  if (naive || !opts.warp || !(opts.refine || opts.smooth) ||
+      (plain && plain->quality.min_angle_deg >= opts.warp_options.below_min_angle) ||
       (!plain && plain.error().message.rfind("the part intersects", 0) == 0))
     return plain;
 
