@@ -6,11 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/process.hpp"
+#include "../shared/node_checkers.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;
+using chimera::test::node_json;
 using chimera::test::run;
 using chimera::test::RunResult;
 using chimera::test::ScratchDir;
@@ -19,7 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kExt = fs::path(CHIMERA_TEST_DIR) / "external";
 
 fs::path skinned_creature(const ScratchDir& dir, test::CreatureSpec spec, const std::string& name) {
   RiggedModel m = test::creature(spec);
@@ -27,21 +28,6 @@ fs::path skinned_creature(const ScratchDir& dir, test::CreatureSpec spec, const 
   const fs::path f = dir / name;
   EXPECT_TRUE(io::save_model(m, f).ok());
   return f;
-}
-
-bool node_tools() {
-  return test::on_path("node") && fs::exists(kExt / "node_modules" / "gltf-validator" / "package.json") &&
-         fs::exists(kExt / "node_modules" / "three" / "package.json");
-}
-
-json node_json(const std::string& script, std::vector<std::string> args) {
-  args.insert(args.begin(), {"node", (kExt / script).string()});
-  const RunResult r = run(args);
-  try {
-    return json::parse(r.out);
-  } catch (const std::exception&) {
-    return json();
-  }
 }
 
 void expect_one_line_error(const RunResult& r, const std::string& what) {
@@ -68,7 +54,7 @@ TEST(AnimateCli, DefaultGivesALeggedCreatureAWalkThatValidatesAndPlaysInThree) {
   ASSERT_TRUE(back.ok()) << back.error().what();
   ASSERT_FALSE(back->clips.empty());
   EXPECT_EQ(back->clips[0].name, "walk");
-  if (!node_tools()) GTEST_SKIP() << "node or tests/external/node_modules missing";
+  if (!chimera::test::missing_node_tools().empty()) GTEST_SKIP() << "node or tests/external/node_modules missing";
   const json v = node_json("validate.mjs", {out.string()});
   ASSERT_TRUE(v.is_object());
   EXPECT_EQ(v["errors"], 0) << v.dump();

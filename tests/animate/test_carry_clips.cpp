@@ -9,7 +9,7 @@
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
 #include "chimera/merge/merge_part.hpp"
-#include "ingested.hpp"
+#include "../shared/ingested.hpp"
 
 using namespace chimera;
 namespace fs = std::filesystem;

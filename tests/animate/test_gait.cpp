@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "chimera/animate/gait.hpp"
-#include "ingested.hpp"
+#include "../shared/ingested.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;

@@ -6,7 +6,7 @@
 
 #include "chimera/animate/retarget_bvh.hpp"
 #include "chimera/io/load.hpp"
-#include "ingested.hpp"
+#include "../shared/ingested.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;

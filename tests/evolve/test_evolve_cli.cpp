@@ -11,6 +11,7 @@
 #include <set>
 
 #include "../cli/process.hpp"
+#include "../shared/node_checkers.hpp"
 #include "chimera/core/skin.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/evolve/symmetry_residual.hpp"
@@ -25,25 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using chimera::test::node_json;
+
 const fs::path kData = CHIMERA_DATA_DIR;
-const fs::path kExt = fs::path(CHIMERA_TEST_DIR) / "external";
 const std::string kExe = CHIMERA_EXE;
-
-json node_json(const std::string& script, const fs::path& file, std::string* log) {
-  const std::vector<std::string> args{"node", (kExt / script).string(), file.string()};
-  const RunResult r = run(args);
-  *log = describe(args, r);
-  try {
-    return json::parse(r.out);
-  } catch (const std::exception&) {
-    return json();
-  }
-}
-
-bool node_tools() {
-  return chimera::test::on_path("node") && fs::exists(kExt / "node_modules/gltf-validator/package.json") &&
-         fs::exists(kExt / "node_modules/three/package.json");
-}
 
 json read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -134,12 +120,12 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
       EXPECT_GE(legs, 2) << glb;
       ++centaurs;
     }
-    if (node_tools()) {
+    if (chimera::test::missing_node_tools().empty()) {
       std::string log;
-      const json v = node_json("validate.mjs", glb, &log);
+      const json v = node_json("validate.mjs", {glb.string()}, nullptr, &log);
       ASSERT_TRUE(v.is_object()) << log;
       EXPECT_EQ(v["errors"], 0) << glb << "\n" << v.dump(1);
-      const json th = node_json("three_load.mjs", glb, &log);
+      const json th = node_json("three_load.mjs", {glb.string()}, nullptr, &log);
       ASSERT_TRUE(th.is_object()) << log;
       EXPECT_GE(th["skinned_meshes"].get<int>(), 1) << glb;
       // Every suggestion moves: main's clips or the automatic one (animate stage) first, then

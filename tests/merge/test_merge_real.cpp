@@ -18,6 +18,7 @@
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
 #include "chimera/merge/merge_part.hpp"
+#include "../shared/ingested.hpp"
 
 using namespace chimera;
 namespace fs = std::filesystem;
@@ -36,27 +37,12 @@ fs::path out_dir() {
   return p;
 }
 
-// Ingested once per binary; the error message instead when ingest fails.
+// Ingested once per binary (tests/shared/ingested.hpp), also saved to CHIMERA_MERGE_OUT when set.
 const Result<RiggedModel>& ingested(const std::string& relative) {
-  static std::map<std::string, Result<RiggedModel>> cache;
-  auto it = cache.find(relative);
-  if (it != cache.end()) return it->second;
-  auto loaded = io::load_model(kData / relative);
-  Result<RiggedModel> r = loaded.ok() ? Result<RiggedModel>(Error{}) : Result<RiggedModel>(loaded.error());
-  if (loaded.ok()) {
-    auto in = ingest_character(*loaded);
-    if (!in.ok() && in.error().message.find("not a solid") != std::string::npos) {
-      // man.off intersects itself beyond local repair; kept as modelled, ingest then refuses it.
-      // Wrapping it instead gives a solid (an ingest issue, reported to the lead).
-      IngestOptions o;
-      o.watertight.keep_closed_self_intersecting = false;
-      in = ingest_character(*loaded, o);
-    }
-    r = in.ok() ? Result<RiggedModel>(std::move(in->model)) : Result<RiggedModel>(in.error());
-  }
+  const Result<RiggedModel>& r = test::ingested(relative);
   if (r.ok() && std::getenv("CHIMERA_MERGE_OUT"))
-    (void)io::save_model(*r, out_dir() / ("ingested_" + fs::path(relative).stem().string() + ".glb"));
-  return cache.emplace(relative, std::move(r)).first->second;
+    (void)io::save_model(r.value(), out_dir() / ("ingested_" + fs::path(relative).stem().string() + ".glb"));
+  return r;
 }
 
 std::string labels(const RiggedModel& m) { return part_labels(m.meta); }

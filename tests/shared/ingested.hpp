@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Bundled characters ingested once per test binary (ingest labels their joints and parts).
+// Bundled characters ingested once per test binary (ingest labels their joints and parts), with
+// the default IngestOptions like `chimera ingest`; the error instead when loading or ingest fails.
+// Shared by the merge, animate and external-checker tests (header-only; needs CHIMERA_DATA_DIR).
 #include <filesystem>
 #include <map>
 #include <string>
@@ -18,12 +20,6 @@ inline const Result<RiggedModel>& ingested(const std::string& relative) {
   Result<RiggedModel> r = loaded.ok() ? Result<RiggedModel>(Error{}) : Result<RiggedModel>(loaded.error());
   if (loaded.ok()) {
     auto in = ingest_character(*loaded);
-    if (!in.ok() && in.error().message.find("not a solid") != std::string::npos) {
-      // man.off intersects itself; tests/merge/test_merge_real.cpp wraps it the same way.
-      IngestOptions o;
-      o.watertight.keep_closed_self_intersecting = false;
-      in = ingest_character(*loaded, o);
-    }
     r = in.ok() ? Result<RiggedModel>(std::move(in->model)) : Result<RiggedModel>(in.error());
   }
   return cache.emplace(relative, std::move(r)).first->second;
