@@ -61,8 +61,9 @@ file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SO
 add_executable(chimera ${APP_SOURCES})
 target_compile_options(chimera PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera PRIVATE chimera_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
-# three.js for the evolve gallery's 3D view, copied next to the gallery at write time (no CDN).
-target_compile_definitions(chimera PRIVATE CHIMERA_THREE_DIR="${CMAKE_SOURCE_DIR}/tests/external/node_modules/three")
+# three.js for the evolve gallery's 3D view, copied next to the gallery at write time (no CDN): the
+# studio's pinned copy (web/package-lock.json), not the test harness's.
+target_compile_definitions(chimera PRIVATE CHIMERA_THREE_DIR="${CMAKE_SOURCE_DIR}/web/node_modules/three")
 # The studio (chimera serve): Debian builds cpp-httplib as a library; its flags must match the build's.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(chimera PRIVATE PkgConfig::HTTPLIB)
