@@ -19,10 +19,10 @@ std::vector<std::pair<int, int>> self_intersecting_faces(const MatrixX3d& V, con
 std::vector<std::pair<int, int>> self_intersecting_faces(const MatrixX3d& V, const MatrixX3i& F,
                                                          const std::vector<int>& faces, int limit = 0);
 
-// The first pair (a face of `a`, a face of `b`; indices into F) that intersects, for two sets of
-// faces that share no vertex, such as two meshes before they are joined: every contact counts,
-// and pairs within one set are never tested. Empty when none do.
-std::optional<std::pair<int, int>> first_intersection_between(const MatrixX3d& V, const MatrixX3i& F,
-                                                              const std::vector<int>& a, const std::vector<int>& b);
+// The first pair (face fa of mesh A, face fb of mesh B) that intersects, for two separate meshes
+// such as a part and the body before they are joined: every contact counts, and pairs within one
+// mesh are never tested. `faces_a` / `faces_b` restrict the faces tested (indices into each F).
+std::optional<std::pair<int, int>> first_intersection_between(const Mesh& A, const std::vector<int>& faces_a,
+                                                              const Mesh& B, const std::vector<int>& faces_b);
 
 }  // namespace chimera

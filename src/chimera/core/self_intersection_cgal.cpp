@@ -112,23 +112,23 @@ std::vector<std::pair<int, int>> self_intersecting_faces(const MatrixX3d& V, con
   return out;
 }
 
-std::optional<std::pair<int, int>> first_intersection_between(const MatrixX3d& V, const MatrixX3i& F,
-                                                              const std::vector<int>& a, const std::vector<int>& b) {
+std::optional<std::pair<int, int>> first_intersection_between(const Mesh& A, const std::vector<int>& faces_a,
+                                                              const Mesh& B, const std::vector<int>& faces_b) {
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int>;
-  auto boxes = [&](const std::vector<int>& faces) {
+  auto boxes = [](const Mesh& m, const std::vector<int>& faces) {
     std::vector<Box> out;
     out.reserve(faces.size());
     for (int f : faces) {
-      if (f < 0 || f >= F.rows()) continue;
-      const Eigen::RowVector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
+      if (f < 0 || f >= m.F.rows()) continue;
+      const Eigen::RowVector3d p = m.V.row(m.F(f, 0)), q = m.V.row(m.F(f, 1)), r = m.V.row(m.F(f, 2));
       const Eigen::RowVector3d lo = p.cwiseMin(q).cwiseMin(r), hi = p.cwiseMax(q).cwiseMax(r);
       out.emplace_back(CGAL::Bbox_3(lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()), f);
     }
     return out;
   };
-  std::vector<Box> ba = boxes(a), bb = boxes(b);
-  auto triangle = [&](int f) {
-    auto p = [&](int k) { return K::Point_3(V(F(f, k), 0), V(F(f, k), 1), V(F(f, k), 2)); };
+  std::vector<Box> ba = boxes(A, faces_a), bb = boxes(B, faces_b);
+  auto triangle = [](const Mesh& m, int f) {
+    auto p = [&](int k) { return K::Point_3(m.V(m.F(f, k), 0), m.V(m.F(f, k), 1), m.V(m.F(f, k), 2)); };
     return K::Triangle_3(p(0), p(1), p(2));
   };
   struct Found {
@@ -136,10 +136,9 @@ std::optional<std::pair<int, int>> first_intersection_between(const MatrixX3d& V
   };
   try {
     CGAL::box_intersection_d(ba.begin(), ba.end(), bb.begin(), bb.end(), [&](const Box& x, const Box& y) {
-      const int fa = x.info(), fb = y.info();
-      const K::Triangle_3 ta = triangle(fa), tb = triangle(fb);
+      const K::Triangle_3 ta = triangle(A, x.info()), tb = triangle(B, y.info());
       if (ta.is_degenerate() || tb.is_degenerate()) return;
-      if (CGAL::do_intersect(ta, tb)) throw Found{{fa, fb}};
+      if (CGAL::do_intersect(ta, tb)) throw Found{{x.info(), y.info()}};
     });
   } catch (const Found& found) {
     return found.pair;

@@ -39,10 +39,8 @@ Result<std::vector<int>> orient_loop(const Mesh& m, std::vector<int> loop, const
   return orient_loop_like_boundary(m.F, std::move(loop));
 }
 
-enum class Finding { None, Seam };
 struct IntersectionReport {
-  Finding kind = Finding::None;
-  int seam_pairs = 0;
+  int seam_pairs = 0;  // pairs with a changed face; example is the first
   std::pair<int, int> example{-1, -1};
 };
 
@@ -61,29 +59,37 @@ struct AlignedBox {
   AlignedBox grown(double pad) const { return {lo.array() - pad, hi.array() + pad}; }
 };
 
-// The first intersection between main's faces [0, nf_main) and the part's [nf_main, nf_orig) as
-// placed (shifted or warped), before the seam exists: the two meshes share no vertex yet, so any
-// contact is the part running into the main body. Only the faces inside the other side's box are
-// tested, pairwise across the sides; pairs within one side existed before and are not ours.
-std::optional<std::pair<int, int>> find_part_contact(const Mesh& m, int nf_main, int nf_orig) {
-  AlignedBox main_box, part_box;
-  std::vector<AlignedBox> box(nf_orig);
-  for (int f = 0; f < nf_orig; ++f) {
-    for (int k = 0; k < 3; ++k) box[f].extend(Vec3(m.V.row(m.F(f, k)).transpose()));
-    (f < nf_main ? main_box : part_box).extend(box[f]);
-  }
+// The part as placed (shifted or warped) running into the main body, before the seam exists:
+// the two meshes share no vertex yet, so any contact counts. Only the faces inside the other
+// mesh's box are tested, pairwise across the two; pairs within one mesh existed before and are
+// not ours. The error names the faces in the merged numbering (main's, then the part's).
+Status check_part_contact(const Mesh& main, const Mesh& part) {
+  auto boxes = [](const Mesh& m, std::vector<AlignedBox>& box) {
+    AlignedBox all;
+    box.assign(m.num_faces(), AlignedBox());
+    for (int f = 0; f < m.num_faces(); ++f) {
+      for (int k = 0; k < 3; ++k) box[f].extend(Vec3(m.V.row(m.F(f, k)).transpose()));
+      all.extend(box[f]);
+    }
+    return all;
+  };
+  std::vector<AlignedBox> main_boxes, part_boxes;
+  const AlignedBox main_box = boxes(main, main_boxes), part_box = boxes(part, part_boxes);
   std::vector<int> a, b;
-  for (int f = 0; f < nf_main; ++f)
-    if (box[f].overlaps(part_box)) a.push_back(f);
-  for (int f = nf_main; f < nf_orig; ++f)
-    if (box[f].overlaps(main_box)) b.push_back(f);
-  return first_intersection_between(m.V, m.F, a, b);
+  for (int f = 0; f < main.num_faces(); ++f)
+    if (main_boxes[f].overlaps(part_box)) a.push_back(f);
+  for (int f = 0; f < part.num_faces(); ++f)
+    if (part_boxes[f].overlaps(main_box)) b.push_back(f);
+  if (auto c = first_intersection_between(main, a, part, b))
+    return bad_input("", "the part intersects the main body (faces " + std::to_string(c->first) + " and " +
+                             std::to_string(main.num_faces() + c->second) + " of the merged mesh)");
+  return {};
 }
 
 // Faces [nf_orig, #F) are the seam's. Intersections are looked for among the faces that changed
 // (seam faces and faces with a moved vertex), their full vertex fans (so CGAL sees them as
 // manifold) and whatever lies near them; a pair counts when it holds a changed face. Main against
-// the part was tested once before (find_part_contact).
+// the part was tested once before (check_part_contact).
 IntersectionReport find_intersections(const Mesh& m, int nf_orig, const std::vector<int>& moved) {
   const int nf = m.num_faces(), nv = m.num_vertices();
   std::vector<char> moved_v(nv, 0), changed(nf, 0), pick(nf, 0), fan_v(nv, 0);
@@ -125,10 +131,7 @@ IntersectionReport find_intersections(const Mesh& m, int nf_orig, const std::vec
     const int fa = faces[a], fb = faces[b];
     if (changed[fa] || changed[fb]) {
       ++r.seam_pairs;
-      if (r.kind == Finding::None) {
-        r.kind = Finding::Seam;
-        r.example = {fa, fb};
-      }
+      if (r.seam_pairs == 1) r.example = {fa, fb};
     }
   }
   return r;
@@ -218,12 +221,14 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   out.part_shift = gap_shift(pp, mp, opts.gap * 0.5 * (mp.mean_edge_length + pp.mean_edge_length));
   Mesh shifted_part = part;
   shifted_part.V.rowwise() += out.part_shift.transpose();
+  // A part running into main is that whatever the seam.
+  if (opts.check_intersections)
+    if (Status s = check_part_contact(main, shifted_part); !s) return s.error();
   auto plain = bridge_and_refine(main, mloop, shifted_part, ploop, opts, naive, out, {});
-  // A part running into main is that whatever the seam; a seam without slivers needs no warp.
-  // Without refinement and smoothing the caller asked for the bridge as placed: no warp either.
+  // A seam without slivers needs no warp; without refinement and smoothing the caller asked for
+  // the bridge as placed: no warp either.
   if (naive || !opts.warp || !(opts.refine || opts.smooth) ||
-      (plain && plain->quality.min_angle_deg >= opts.warp_options.below_min_angle) ||
-      (!plain && plain.error().message.rfind("the part intersects", 0) == 0))
+      (plain && plain->quality.min_angle_deg >= opts.warp_options.below_min_angle))
     return plain;
 
   MatrixX3d main_points(mloop.size(), 3);
@@ -235,14 +240,16 @@ Result<SurfaceMerge> merge_impl(const Mesh& main, const std::vector<int>& main_l
   if (!warp.applied) return plain;
   Mesh warped = part;
   for (size_t r = 0; r < warp.moved.size(); ++r) warped.V.row(warp.moved[r]) += warp.displacement.row(r);
-  // The warp may fold the part onto itself: tested here once, among the faces it moved, so that
-  // each refinement level need only test the seam (main against the part is tested there, once).
+  // The warp may fold the part onto itself or push it into main: tested here once (among the
+  // faces it moved, and against main), so that each refinement level need only test the seam.
   std::vector<int> warped_faces;
   std::vector<char> mv(part.num_vertices(), 0);
   for (int v : warp.moved) mv[v] = 1;
   for (int f = 0; f < part.num_faces(); ++f)
     if (mv[part.F(f, 0)] || mv[part.F(f, 1)] || mv[part.F(f, 2)]) warped_faces.push_back(f);
-  if (opts.check_intersections && !self_intersecting_faces(warped.V, warped.F, warped_faces, 1).empty()) return plain;
+  if (opts.check_intersections &&
+      (!self_intersecting_faces(warped.V, warped.F, warped_faces, 1).empty() || !check_part_contact(main, warped)))
+    return plain;
   std::vector<int> moved(warp.moved.size());
   for (size_t r = 0; r < warp.moved.size(); ++r) moved[r] = main.num_vertices() + warp.moved[r];
   auto r = bridge_and_refine(main, mloop, warped, ploop, opts, naive, out, moved);
@@ -324,11 +331,6 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
   }
   levels.push_back({false, false, 1.0});
 
-  if (opts.check_intersections) {
-    if (auto contact = find_part_contact(merged, nfm, nf_orig))
-      return bad_input("", "the part intersects the main body (faces " + std::to_string(contact->first) + " and " +
-                               std::to_string(contact->second) + " of the merged mesh)");
-  }
   IntersectionReport last;
   for (const auto& [refine, smooth, step] : levels) {
     Mesh mesh = merged;
@@ -345,7 +347,7 @@ Result<SurfaceMerge> bridge_and_refine(const Mesh& main, const std::vector<int>&
     IntersectionReport found;
     if (opts.check_intersections) {
       found = find_intersections(mesh, nf_orig, moved);
-      if (found.kind == Finding::Seam && !naive) {
+      if (found.seam_pairs > 0 && !naive) {
         last = found;
         continue;
       }
