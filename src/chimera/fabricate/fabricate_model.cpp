@@ -118,6 +118,11 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       res.timings.emplace_back(step, std::chrono::duration<double>(t1 - t0).count());
       t0 = t1;
     };
+    // Fractions from the step shares of a 20k-triangle creature (docs/BENCHMARKS.md).
+    auto step_starts = [&](double fraction, const char* step) {
+      if (o.progress) o.progress(fraction, step);
+    };
+    step_starts(0.0, "analysis");
     // Print scale: height_mm tall, resting on y = 0.
     const Box box0 = bounding_box(input.mesh.V);
     const double height = box0.size().y();
@@ -197,6 +202,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       facts[j].section_area = cross_section(V, F, origin[j], dir[j]).area;
     }
     lap("analysis");
+    step_starts(0.1, "skeleton+cut");
     auto decisions = prune_joints(skel, facts, o.prune);
     const double d = o.joint.clearance;
     // Mechanism sites: along the outgoing bone, the first section whose loop lies on the limb's
@@ -404,6 +410,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
 
     if (!pieces) return pieces.error();
     lap("skeleton+cut");
+    step_starts(0.45, "joints");
     if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
       for (size_t i = 0; i < pieces->size(); ++i) std::fprintf(stderr, "piece %zu %s faces %ld\n", i, res.pieces[i].name.c_str(), (long)(*pieces)[i].F.rows());
     for (int j : kept) {
@@ -415,6 +422,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       }
     }
     lap("joints");
+    step_starts(0.6, "balance");
     // Rigid piece poses: each piece turns about its mechanism's centre relative to its parent
     // (a hinge only about its axis), the torso with the root.
     auto piece_pose = [&](const std::vector<Eigen::Matrix4d>& G) {
@@ -488,6 +496,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
                      pb.com_before.z(), pb.margin_before, pb.margin_after);
       }
     lap("balance");
+    step_starts(0.7, "carve");
     if (!res.balance.failing.empty()) {
       std::string names, margins;
       for (int k : res.balance.failing) {
@@ -504,6 +513,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       (*pieces)[0] = std::move(*carved);
     }
     lap("carve");
+    step_starts(0.85, "measure");
     // Measurements and checks.
     res.min_clearance = std::numeric_limits<double>::infinity();
     res.min_wall = std::numeric_limits<double>::infinity();

@@ -4,6 +4,7 @@
 // printable joints, multi-pose balancing. Everything at print scale in millimetres, +Y up inside
 // (the repository's frame); writers turn it +Z up.
 #include <Eigen/Core>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -32,6 +33,9 @@ struct FabricateOptions {
   std::vector<std::string> keep_joints;          // --keep-joint
   std::map<std::string, JointType> joint_types;  // --joint NAME=TYPE
   std::vector<int> drop_poses;                   // --drop-pose K (0-based)
+  // Called as each step starts (fraction of the whole done so far, step name). A caller that wants
+  // to stop may throw from it: fabricate_model returns that as an error and writes nothing.
+  std::function<void(double fraction, const std::string& step)> progress;
 };
 
 // Poses in the model's own units: `key` are balanced and written, `motion` (a denser sampling of
