@@ -11,6 +11,7 @@
 #include "chimera/animate/carry_clips.hpp"
 #include "chimera/animate/gait.hpp"
 #include "chimera/animate/retarget_bvh.hpp"
+#include "chimera/animate/survey_motion.hpp"
 #include "chimera/animate/wing_flap.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
@@ -45,8 +46,8 @@ Result<Clip> gait_clip(const RiggedModel& m, GaitKind kind, nlohmann::json& info
 }  // namespace
 
 int run_animate(const AnimateArgs& a) {
-  const int modes = !a.clip.empty() + !a.bvh.empty() + !a.gait.empty() + a.flap;
-  if (modes > 1) return report(bad_input(a.in, "choose at most one of --clip, --bvh, --gait and --flap"));
+  const int modes = !a.clip.empty() + !a.bvh.empty() + !a.gait.empty() + a.flap + a.survey;
+  if (modes > 1) return report(bad_input(a.in, "choose at most one of --clip, --bvh, --gait, --flap and --survey"));
   if (!a.gait.empty() && a.gait != "walk" && a.gait != "trot")
     return report(bad_input(a.in, "--gait wants walk or trot, not '" + a.gait + "'"));
   auto r = io::load_model(a.in);
@@ -93,6 +94,9 @@ int run_animate(const AnimateArgs& a) {
   } else if (a.flap) {
     mode = "flap";
     clip = wing_flap(m);
+  } else if (a.survey) {
+    mode = "survey";
+    clip = survey_motion(m);
   } else if (!m.clips.empty() || !m.source_clips.empty()) {
     mode = "carry";
     clip = carry("");

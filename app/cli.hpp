@@ -100,6 +100,7 @@ struct AnimateArgs {
   std::string bvh;   // --bvh FILE
   std::string gait;  // --gait walk|trot
   bool flap = false;
+  bool survey = false;
   std::string out;
   bool json = false;
 };
@@ -119,6 +120,7 @@ struct FabricateArgs {
   std::string clip;
   std::string poses_file;
   int pose_count = 3;
+  std::string key_poses = "standing";  // standing | even
   double height_mm = 120.0;
   double clearance_mm = 0.4;
   std::vector<std::string> keep_joints;

@@ -200,7 +200,7 @@ int run_fabricate(const FabricateArgs& a) {
       c = &m.clips.front();
     }
     if (!c) return report(bad_input(a.input, "the model has no clip; give poses with --poses FILE.json"));
-    poses = clip_poses(m, *c, a.pose_count);
+    poses = clip_poses(m, *c, a.pose_count, a.key_poses == "even" ? KeyPoseChoice::Even : KeyPoseChoice::Standing);
   }
   auto r = fabricate_model(m, poses, o);
   if (!r) {

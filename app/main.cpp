@@ -124,9 +124,12 @@ int main(int argc, char** argv) {
   auto* ab = ca->add_option("--bvh", animate.bvh, "Retarget this BVH motion capture by joint label");
   auto* ag = ca->add_option("--gait", animate.gait, "Procedural gait: walk or trot")->check(CLI::IsMember({"walk", "trot"}));
   auto* af = ca->add_flag("--flap", animate.flap, "Procedural wing flap");
-  ac->excludes(ab)->excludes(ag)->excludes(af);
-  ab->excludes(ag)->excludes(af);
-  ag->excludes(af);
+  auto* asv = ca->add_flag("--survey", animate.survey,
+                           "Procedural standing motion: looks around and gestures, legs planted (a clip to print poses from)");
+  ac->excludes(ab)->excludes(ag)->excludes(af)->excludes(asv);
+  ab->excludes(ag)->excludes(af)->excludes(asv);
+  ag->excludes(af)->excludes(asv);
+  af->excludes(asv);
   ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
   ca->add_flag("--json", animate.json, "Print what was made (mode, clip, duration, sources or legs) as JSON");
 
@@ -145,6 +148,11 @@ int main(int argc, char** argv) {
   auto* fclip = cf->add_option("--clip", fab.clip, "Clip whose key poses must stand (default: the first clip)");
   cf->add_option("--poses", fab.poses_file, "Poses file (JSON) instead of a clip")->excludes(fclip);
   cf->add_option("--pose-count", fab.pose_count, "Key poses sampled from the clip")->capture_default_str();
+  cf->add_option("--key-poses", fab.key_poses,
+                 "Which instants of the clip: standing (where the figure stands best, e.g. a gait's planted "
+                 "frames) or even (evenly over the clip)")
+      ->check(CLI::IsMember({"standing", "even"}))
+      ->capture_default_str();
   cf->add_option("--height-mm", fab.height_mm, "Printed height")->capture_default_str();
   cf->add_option("--clearance-mm", fab.clearance_mm, "Gap between moving surfaces")->capture_default_str();
   cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");

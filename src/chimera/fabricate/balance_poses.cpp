@@ -123,7 +123,7 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
   // Voxels of the torso at rest.
   const Mesh& torso = pieces[0];
   const Box box = bounding_box(torso.V);
-  const double h = o.voxel > 0 ? o.voxel : box.size().maxCoeff() / 48;
+  const double h = o.voxel > 0 ? o.voxel : box.size().maxCoeff() / 96;
   res.voxel = h;
   res.grid_origin = box.min;
   const Eigen::Vector3i dims = ((box.size() / h).array().ceil().cast<int>() + 1).matrix();
@@ -230,10 +230,13 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
   for (int round = 0; round < 8 && !all_ok(); ++round) {
     bool progress = false;
     while (!all_ok()) {
-      std::vector<Eigen::Vector2d> g(K);
+      // A pose that stands already is its own target (c*_k = c0_k): its plane would only shrink
+      // the candidates of the poses that need carving. Once carving tips it below min_margin it
+      // gets its plane back.
+      std::vector<Eigen::Vector2d> g(K, Eigen::Vector2d::Zero());
       for (int k = 0; k < K; ++k) {
         const Eigen::Vector3d c = com(k);
-        g[k] = Eigen::Vector2d(c.x(), c.z()) - res.poses[k].target;  // (c0_k - c*_k)^perp-g
+        if (margin(k) < o.min_margin) g[k] = Eigen::Vector2d(c.x(), c.z()) - res.poses[k].target;  // (c0_k - c*_k)^perp-g
       }
       std::vector<std::pair<double, int>> order;
       for (int c = 0; c < N; ++c) {

@@ -24,12 +24,22 @@
 
 namespace chimera {
 
-PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count) {
+PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice) {
   PoseSet ps;
   const double T = c.duration();
-  for (int k = 0; k < count; ++k) {
-    // Evenly over the cycle without its last instant, which loops back to the first.
-    const double t = T * k / std::max(1, count);
+  std::vector<double> times;
+  if (choice == KeyPoseChoice::Standing) {
+    const auto sc = score_key_poses(m, c);
+    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+      for (const auto& x : sc) std::fprintf(stderr, "key t=%.3f margin=%.4f tilt=%.1f rests=%d\n", x.time, x.margin, x.tilt_deg, int(x.rests));
+    times = select_key_poses(sc, T, count);
+  }
+  // Evenly over the cycle without its last instant, which loops back to the first.
+  if (static_cast<int>(times.size()) != count) {
+    times.clear();
+    for (int k = 0; k < count; ++k) times.push_back(T * k / std::max(1, count));
+  }
+  for (double t : times) {
     ps.key.push_back(sample_clip(m.skeleton, c, t));
     char buf[64];
     std::snprintf(buf, sizeof buf, "%s@%.3fs", c.name.c_str(), t);
@@ -231,39 +241,63 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       double len = 0;
       for (int c : ch) len = std::max(len, (origin[c] - origin[j]).norm());
       if (len <= 0) len = 2 * std::max(facts[j].sphere.radius, 1.0);
-      CrossSection best;
-      double best_ratio = -1;
       // Candidates down the bone, then (joint origins of some rigs sit outside the surface) the
-      // fitted sphere's centre.
+      // fitted sphere's centre. Of the loops on the limb's own surface (>= 90% of the loop, else
+      // the most owned one if it is at least half: a shoulder plane through the chest is not the
+      // arm's section), the site is the first one down the bone that holds the smallest ball with
+      // min_wall around it (a plane at the jaw line has a wide loop, but the neck just below it is
+      // thin and off-centre); failing that, the one holding the largest ball.
       std::vector<Eigen::Vector3d> at;
       for (double t : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8}) at.push_back(origin[j] + t * len * dir[j]);
       at.push_back(facts[j].sphere.centre);
+      struct Candidate {
+        CrossSection cs;
+        double ratio = 0;
+      };
+      std::vector<Candidate> cands;
       for (const auto& x : at) {
-        const auto cs = cross_section(V, F, x, dir[j]);
+        auto cs = cross_section(V, F, x, dir[j]);
         if (!cs.found) continue;
         int on = 0;
         for (const auto& q : cs.loop) on += descends(dom[vindex.nearest(q).first], j);
         const double ratio = double(on) / cs.loop.size();
-        if (ratio > best_ratio + 1e-9) {
-          best_ratio = ratio;
-          best = cs;
-        }
-        if (ratio >= 0.9) break;
+        cands.push_back({std::move(cs), ratio});
       }
-      // A loop that is mostly someone else's surface (a shoulder plane through the chest) is not
-      // the limb's section: no site of its own.
-      if (best_ratio < 0.5) best.found = false;
+      double top_ratio = 0;
+      for (const auto& c : cands) top_ratio = std::max(top_ratio, c.ratio);
+      const double need_ratio = top_ratio >= 0.9 ? 0.9 : top_ratio;
       JointSite& site = sites[j];
-      site.point = best.found ? best.centroid : origin[j];
       site.normal = dir[j];
-      r_secs[j] = best.inradius;
-      auto wall_for = [&](double r) {
+      auto wall_at = [&](const Eigen::Vector3d& point, double r) {
         JointSite st = site;
+        st.point = point;
         st.radius = r;
         return point_mesh_distance(joint_centre(st, o.joint), V, F) - r - d - o.joint.bump_radius;
       };
-      double R = o.ball_fill * (best.inradius - d - o.joint.bump_radius - o.min_wall_mm);
-      while (R >= o.min_ball_radius_mm && wall_for(R) < o.min_wall_mm) R *= 0.92;
+      auto ball_at = [&](const CrossSection& cs) {
+        double r = o.ball_fill * (cs.inradius - d - o.joint.bump_radius - o.min_wall_mm);
+        while (r >= o.min_ball_radius_mm && wall_at(cs.centroid, r) < o.min_wall_mm) r *= 0.92;
+        return r;
+      };
+      CrossSection best;
+      double R = 0;
+      if (top_ratio >= 0.5)
+        for (const auto& c : cands) {
+          if (c.ratio + 1e-9 < need_ratio) continue;
+          const double r = ball_at(c.cs);
+          if (!best.found || r > R + 1e-9) {
+            best = c.cs;
+            R = r;
+          }
+          if (R >= o.min_ball_radius_mm) break;
+        }
+      site.point = best.found ? best.centroid : origin[j];
+      r_secs[j] = best.inradius;
+      auto wall_for = [&](double r) { return wall_at(site.point, r); };
+      if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+        std::fprintf(stderr, "site %s label=%s crit=%d found=%d ratio=%.2f inr=%.2f R=%.2f wall(R)=%.2f pt=%.1f,%.1f,%.1f\n",
+                     skel.joints[j].name.c_str(), skel.joints[j].label.c_str(), int(facts[j].critical), int(best.found), top_ratio,
+                     best.inradius, R, wall_for(std::max(R, 0.1)), site.point.x(), site.point.y(), site.point.z());
       if (R < o.min_ball_radius_mm || !best.found) {
         // A part boundary whose joint has no room (a thigh merged into the flank) moves down to
         // the next joint of the part, as long as there is one.

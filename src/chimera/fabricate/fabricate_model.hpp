@@ -18,6 +18,7 @@
 #include "chimera/fabricate/joint_geometry.hpp"
 #include "chimera/fabricate/motion_extent.hpp"
 #include "chimera/fabricate/prune_joints.hpp"
+#include "chimera/fabricate/select_key_poses.hpp"
 
 namespace chimera {
 
@@ -91,7 +92,12 @@ struct FabricationResult {
 // margins; --drop-pose removes them).
 Result<FabricationResult> fabricate_model(const RiggedModel& model, const PoseSet& poses, const FabricateOptions& o = {});
 
-// The poses of a clip: `count` key poses evenly over its duration, and 24 motion samples.
-PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count);
+// Standing: the instants where the skinned figure stands best (select_key_poses), which for a
+// gait are the planted frames. Even: evenly over the clip's duration.
+enum class KeyPoseChoice { Standing, Even };
+
+// The poses of a clip: `count` key poses, and 24 motion samples evenly over its duration (these
+// decide rho and the joint types).
+PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice = KeyPoseChoice::Standing);
 
 }  // namespace chimera
