@@ -124,6 +124,7 @@ struct FabricateArgs {
   std::vector<std::string> keep_joints;
   std::vector<std::string> joint_types;  // NAME=ball|hinge
   std::vector<int> drop_poses;
+  std::string pins_file;  // {"JOINT": [[x,y,z],...]}
   bool json = false;
 };
 int run_fabricate(const FabricateArgs& a);

@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
   cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");
   cf->add_option("--joint", fab.joint_types, "Joint type override NAME=ball|hinge (repeatable)");
   cf->add_option("--drop-pose", fab.drop_poses, "Leave out pose K (0-based) from balancing (repeatable)");
+  cf->add_option("--pins", fab.pins_file, "Pin directions per joint (JSON {\"JOINT\": [[x,y,z],...]}, model rest frame): they set the joint type");
   cf->add_flag("--json", fab.json, "Print the report as JSON");
 
   try {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/fabricate/fabricate_model.hpp"
+#include "chimera/fabricate/joint_from_pins.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -390,11 +391,22 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       const Eigen::Matrix3d Mj = rotation_part(G[j] * rest_G[j].inverse());
       return Mp.transpose() * Mj;
     };
+    for (const auto& [n, p] : o.pins) {  // pins override the estimate, --joint overrides both
+      const int j = skel.find(n);
+      if (j < 0) return bad_input("", "pins: no joint named '" + n + "'");
+      if (!decisions[j].keep)
+        return bad_input("", "pins on " + n + ": the joint is removed (" + decisions[j].reason + "); keep it with --keep-joint");
+    }
     for (int j : kept) {
       auto& fj = res.joints[j];
       std::vector<Eigen::Matrix3d> rots;
       for (const auto& G : motion_G) rots.push_back(relative(G, j));
       fj.mechanism = estimate_joint_type(rots, o.type);
+      if (auto it = o.pins.find(fj.name); it != o.pins.end()) {
+        auto pm = joint_from_pins(fj.site.point, fj.site.normal, it->second);
+        if (!pm) return bad_input("", "pins on " + fj.name + ": " + pm.error().message);
+        fj.mechanism = *pm;
+      }
       if (auto it = o.joint_types.find(fj.name); it != o.joint_types.end()) {
         fj.mechanism.type = it->second;
         fj.mechanism.user_set = true;

@@ -36,6 +36,9 @@ struct FabricateOptions {
   // Called as each step starts (fraction of the whole done so far, step name). A caller that wants
   // to stop may throw from it: fabricate_model returns that as an error and writes nothing.
   std::function<void(double fraction, const std::string& step)> progress;
+  // Pins (studio, --pins): per joint, the directions (unit, model rest frame) its part may leave
+  // the main shape in; joint_from_pins turns them into the type and limits. --joint wins.
+  std::map<std::string, std::vector<Eigen::Vector3d>> pins;
 };
 
 // Poses in the model's own units: `key` are balanced and written, `motion` (a denser sampling of
