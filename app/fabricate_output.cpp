@@ -178,7 +178,7 @@ json report_json(const FabricationResult& r, const FabricateOptions& o, const st
   }
   json pieces = json::array();
   for (const auto& p : r.pieces)
-    pieces.push_back({{"name", p.name}, {"file", "pieces/" + p.name + ".stl"}, {"volume_mm3", p.volume},
+    pieces.push_back({{"name", p.name}, {"file", "pieces/" + piece_file_name(p.name) + ".stl"}, {"volume_mm3", p.volume},
                       {"triangles", p.mesh.F.rows()}});
   json timings = json::object();
   for (const auto& [k, v] : r.timings) timings[k] = v;

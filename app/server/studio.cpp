@@ -14,6 +14,7 @@
 #include <random>
 #include <algorithm>
 #include <fstream>
+#include <future>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -29,6 +30,7 @@
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
+#include "fabricate_job.hpp"
 #include "jobs.hpp"
 #include "safe_path.hpp"
 
@@ -80,6 +82,8 @@ const char* content_type(const fs::path& p) {
   if (e == "ico") return "image/x-icon";
   if (e == "glb") return "model/gltf-binary";
   if (e == "json") return "application/json";
+  if (e == "3mf") return "model/3mf";
+  if (e == "stl") return "model/stl";
   return "application/octet-stream";
 }
 
@@ -460,6 +464,60 @@ struct Studio {
     send_json(res, 202, {{"job", id}, {"url", "/api/jobs/" + id}});
   }
 
+  // ---- fabrication -------------------------------------------------------------------------
+  // POST /api/fabricate: checked here against the entry's model, run as a "fabricate" job whose
+  // files go to DIR/studio/fabrication/ID/.
+  void post_fabricate(const httplib::Request& req, httplib::Response& res) {
+    json body;
+    if (!parse_body(req, res, body)) return;
+    if (!body.contains("name") || !body["name"].is_string() || !repo::Repository::valid_name(body["name"]))
+      return send_error(res, 400, "fabricate needs \"name\": a repository entry");
+    const std::string name = body["name"];
+    std::unique_lock<std::mutex> lock(repo_mu);
+    auto rec = repository->find(name);
+    if (!rec) return send_error(res, rec.error());
+    if (!*rec) return send_error(res, 404, "no entry '" + name + "' in the repository");
+    PathCheck pc = resolve_under(repo_dir, req.target, name + ".glb");
+    auto model = repository->load(name);
+    lock.unlock();
+    if (pc.status != 200) return send_error(res, pc.status, name + ".glb: " + pc.message);
+    if (!model) return send_error(res, model.error());
+    if (!model->rigged()) return send_error(res, 400, name + ": the entry has no skeleton to fabricate joints from");
+    auto rq = parse_fabricate_request(body, *model);
+    if (!rq) return send_error(res, 400, name + ": " + rq.error().message);
+    // The job learns its id (its output directory) once submit returns it.
+    auto id_promise = std::make_shared<std::promise<std::string>>();
+    std::shared_future<std::string> id_future = id_promise->get_future().share();
+    auto m = std::make_shared<RiggedModel>(std::move(*model));
+    auto r = std::make_shared<FabricateRequest>(std::move(*rq));
+    const fs::path glb = pc.file, root = studio_dir / "fabrication";
+    const std::string id = jobs->submit("fabricate", r->params, [m, r, glb, root, id_future](const JobContext& ctx) {
+      const std::string jid = id_future.get();
+      return run_fabricate_job(ctx, *m, *r, glb, root / jid, "/api/fabrication/" + jid + "/");
+    });
+    id_promise->set_value(id);
+    send_json(res, 202, {{"job", id}, {"url", "/api/jobs/" + id}});
+  }
+
+  // GET /api/fabrication/ID/FILE: the files a fabricate job wrote, through the traversal checks.
+  void get_fabrication_file(const httplib::Request& req, httplib::Response& res, const std::vector<std::string>& seg) {
+    const std::string& id = seg[2];
+    if (!JobManager::valid_id(id)) return send_error(res, 404, "no fabrication '" + id + "'");
+    std::string rel;
+    for (size_t i = 3; i < seg.size(); ++i) rel += (i > 3 ? "/" : "") + seg[i];
+    const std::string ext = lower_extension(rel);
+    if (rel.empty() || !(ext == "3mf" || ext == "stl" || ext == "json" || ext == "glb"))
+      return send_error(res, 404, "no file '" + rel + "' in fabrication " + id);
+    PathCheck pc = resolve_under(studio_dir / "fabrication" / id, req.target, rel);
+    if (pc.status != 200) return send_error(res, pc.status, rel + ": " + pc.message);
+    auto bytes = read_file_bytes(pc.file);
+    if (!bytes) return send_error(res, 404, rel + ": cannot read the file");
+    res.status = 200;
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("Content-Disposition", "attachment; filename=\"" + pc.file.filename().string() + "\"");
+    res.set_content(std::string(bytes->begin(), bytes->end()), content_type(pc.file));
+  }
+
   void get_job(httplib::Response& res, const std::string& id) {
     if (!JobManager::valid_id(id)) return send_error(res, 404, "no job '" + id + "'");
     auto j = jobs->get(id);
@@ -557,8 +615,8 @@ struct Studio {
                         {"version", "0.1.0"},
                         {"repo", repo_dir.filename().string()},
                         {"max_upload_bytes", opt.max_upload_bytes},
-                        {"job_kinds", {"ingest"}},
-                        {"views", {"repository", "creature"}}});
+                        {"job_kinds", {"ingest", "fabricate"}},
+                        {"views", {"repository", "creature", "fabricate"}}});
     }
     if (n == 2 && seg[1] == "repo") {
       if (!get) return method_not_allowed("GET");
@@ -576,6 +634,14 @@ struct Studio {
       if (get) return get_session(res);
       if (m == "PUT" || m == "POST") return put_session(req, res);
       return method_not_allowed("GET, PUT");
+    }
+    if (n == 2 && seg[1] == "fabricate") {
+      if (m != "POST") return method_not_allowed("POST");
+      return post_fabricate(req, res);
+    }
+    if (n >= 4 && seg[1] == "fabrication") {
+      if (!get) return method_not_allowed("GET");
+      return get_fabrication_file(req, res, seg);
     }
     if (n == 2 && seg[1] == "jobs") {
       if (get) return send_json(res, 200, {{"jobs", jobs->list()}});

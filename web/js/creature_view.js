@@ -83,7 +83,8 @@ export async function creatureView(root, name) {
       el('dt', { textContent: 'mesh' }), el('dd', { textContent: `${entry.vertices} vertices, ${entry.triangles} triangles` }),
       el('dt', { textContent: 'joints' }), el('dd', { textContent: String(entry.joints) }),
       el('dt', { textContent: 'ingest' }), el('dd', { textContent: `${entry.ingest_seconds.toFixed(2)} s` })),
-    el('p', {}, el('a', { href: entry.glb, download: `${entry.name}.glb`, textContent: 'Download the glb' })));
+    el('p', {}, el('a', { href: entry.glb, download: `${entry.name}.glb`, textContent: 'Download the glb' })),
+    el('p', {}, el('a', { id: 'to-fabricate', href: `#/fabricate/${encodeURIComponent(entry.name)}`, textContent: 'Fabricate…' })));
 
   const clock = new THREE.Clock();
   let running = true;

@@ -3,6 +3,7 @@
 import { getJSON } from './api.js';
 import { repoView } from './repo_view.js';
 import { creatureView, stopCreature } from './creature_view.js';
+import { fabricateView, stopFabricate } from './fabricate_view.js';
 
 const view = document.getElementById('view');
 const status = document.getElementById('status');
@@ -11,7 +12,9 @@ async function route() {
   const [, page = 'repo', ...rest] = location.hash.replace(/^#/, '').split('/');
   for (const a of document.querySelectorAll('header nav a')) a.classList.toggle('active', a.dataset.view === page);
   try {
+    if (page !== 'fabricate') stopFabricate();
     if (page === 'creature') await creatureView(view, rest.length ? decodeURIComponent(rest.join('/')) : '');
+    else if (page === 'fabricate') { stopCreature(); await fabricateView(view, rest.length ? decodeURIComponent(rest.join('/')) : ''); }
     else { stopCreature(); await repoView(view); }
   } catch (e) {
     view.replaceChildren(Object.assign(document.createElement('p'), { className: 'error', textContent: e.message }));
