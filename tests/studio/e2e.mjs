@@ -158,6 +158,7 @@ try {
   check('parts colour the surface', partsDiff.changed > 0.01, partsDiff);
   await page.screenshot({ path: path.join(args.out, 'studio_creature_parts.png') });
 
+  report.fabricate = await (await import('./e2e_fabricate.mjs')).fabricateSteps(page, url, { check, out: args.out, scratch, docs: args.docs || null });
   check('no page errors', errors.length === 0, { errors });
   check('no foreign requests', foreign.length === 0, { foreign });
   report.ok = true;

@@ -66,5 +66,8 @@ TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
   for (const char* n : {"thumbnails non-blank", "pick survives a reload", "clip plays (frames differ)", "skeleton shows",
                         "parts colour the surface", "no foreign requests"})
     EXPECT_TRUE(names.count(n)) << "missing check: " << n << "\n" << report.dump(1);
+  for (const char* n : {"derived type follows the pins", "dragging moves the pin", "fabricate job done",
+                        "3MF is a zip with a 3D model", "3MF shells are closed, oriented, with volume"})
+    EXPECT_TRUE(names.count(n)) << "missing check: " << n << "\n" << report.dump(1);
   EXPECT_TRUE(fs::exists(kTests / "artifacts" / "studio_repository.png"));
 }

@@ -211,7 +211,7 @@ export async function fabricateView(root, name) {
         el('td', { textContent: j.name }), el('td', { textContent: j.pins.length ? String(j.pins.length) : '' }),
         el('td', { textContent: t ? t.type : '' }), el('td', { textContent: r ? (r.kept ? 'kept' : 'removed') : '' }),
         el('td', { textContent: r && r.type ? r.type + (r.type_from && r.type_from !== 'motion' ? ` (${r.type_from})` : '') : '' }),
-        el('td', { textContent: r ? fmt(r.rho, 3) : '' }), el('td', { textContent: r ? fmt(r.radius_mm, 1) : '' }),
+        el('td', { textContent: r ? fmt(r.rho, 3) : '' }), el('td', { textContent: r ? fmt(r.kept && r.mechanism_radius_mm !== undefined ? r.mechanism_radius_mm : r.radius_mm, 1) : '' }),
         el('td', { className: 'reason', textContent: r ? r.reason : '' }));
       tr.dataset.joint = j.name;
       tr.addEventListener('click', () => select(j));
