@@ -185,7 +185,7 @@ Result<GenerationResult> evolve_generation(const std::vector<const Individual*>&
     std::vector<std::optional<Result<Individual>>> slots(m);
     std::atomic<int> next{0}, done{0};
     auto work = [&](bool report) {
-      for (int i; (i = next.fetch_add(1)) < m;) {
+      for (int i; !(opts.cancelled && opts.cancelled()) && (i = next.fetch_add(1)) < m;) {
         slots[i].emplace(apply_candidate(pop, all[order[start + i]], opts));
         const int d = done.fetch_add(1) + 1;
         if (report && opts.progress) opts.progress(out.candidates + d, out.candidates + m);
@@ -195,6 +195,7 @@ Result<GenerationResult> evolve_generation(const std::vector<const Individual*>&
     for (int t = 1; t < std::min(opts.threads, m); ++t) workers.emplace_back(work, false);
     work(true);
     for (auto& w : workers) w.join();
+    if (opts.cancelled && opts.cancelled()) return internal_error("", "cancelled");
     for (int i = 0; i < m; ++i) {
       const Candidate& c = all[order[start + i]];
       Result<Individual>& r = *slots[i];

@@ -75,6 +75,9 @@ struct EvolveOptions {
   PlausibilityOptions plausibility;
   // Called from the calling thread as candidates finish (done, total).
   std::function<void(int, int)> progress;
+  // Polled from every worker before each tool application; once true, evolve_generation stops
+  // and returns an Internal error "cancelled" (the studio's cancel button).
+  std::function<bool()> cancelled;
 };
 
 struct GenerationResult {
