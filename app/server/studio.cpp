@@ -29,6 +29,7 @@
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
+#include "evolve_api.hpp"
 #include "jobs.hpp"
 #include "safe_path.hpp"
 
@@ -122,6 +123,7 @@ struct Studio {
   std::mutex session_mu;
   std::mutex cache_mu;
   std::map<std::string, std::pair<std::string, json>> model_cache;  // name -> (glb hash, labels/clips)
+  std::unique_ptr<EvolutionApi> evolution;  // before jobs: its jobs use it until jobs is gone
   std::unique_ptr<JobManager> jobs;
 
   // ---- responses -------------------------------------------------------------------------
@@ -135,6 +137,16 @@ struct Studio {
   }
   static void send_error(httplib::Response& res, const Error& e) {
     send_error(res, e.kind == ErrorKind::BadInput ? 400 : 500, e.what());
+  }
+
+  void send_reply(httplib::Response& res, const ApiReply& r) {
+    if (!r.allow.empty()) res.set_header("Allow", r.allow);
+    if (r.file.empty()) return send_json(res, r.status, r.body);
+    auto bytes = read_file_bytes(r.file);
+    if (!bytes) return send_error(res, 404, r.file.filename().string() + ": cannot read the file");
+    res.status = 200;
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content(std::string(bytes->begin(), bytes->end()), content_type(r.file));
   }
 
   // ---- repository ------------------------------------------------------------------------
@@ -557,8 +569,8 @@ struct Studio {
                         {"version", "0.1.0"},
                         {"repo", repo_dir.filename().string()},
                         {"max_upload_bytes", opt.max_upload_bytes},
-                        {"job_kinds", {"ingest"}},
-                        {"views", {"repository", "creature"}}});
+                        {"job_kinds", {"ingest", "evolve"}},
+                        {"views", {"repository", "creature", "evolution"}}});
     }
     if (n == 2 && seg[1] == "repo") {
       if (!get) return method_not_allowed("GET");
@@ -590,6 +602,8 @@ struct Studio {
       if (m != "POST") return method_not_allowed("POST");
       return cancel_job(res, seg[2]);
     }
+    if (evolution)
+      if (auto r = evolution->handle(m, seg, req.target, req.body)) return send_reply(res, *r);
     send_error(res, 404, "no API endpoint " + path);
   }
 };
@@ -627,6 +641,7 @@ Status run_studio(const StudioOptions& opts) {
   ::signal(SIGPIPE, SIG_IGN);
 
   st.jobs = std::make_unique<JobManager>(st.studio_dir / "jobs", opts.workers);
+  st.evolution = std::make_unique<EvolutionApi>(st.studio_dir, *st.jobs, st.repo_mu, *st.repository);
 
   httplib::Server svr;
   svr.set_payload_max_length(opts.max_upload_bytes);

@@ -2,8 +2,8 @@
 // The studio in a real browser: Debian's chromium, headless, driven by playwright-core (pinned in
 // web/package-lock.json). Starts `chimera serve` on a free loopback port over a repository of three
 // bundled characters, adds a fourth through the upload form, checks that the four thumbnails
-// render (pixel variance of screenshots), picks them (and that the pick survives a reload), opens
-// a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes).
+// render (pixel variance of screenshots), picks them (and that the pick survives a reload), evolves
+// twice (12 non-blank suggestions, two selected, the lineage of generation 2), opens a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes).
 //
 // usage: node e2e.mjs --exe CHIMERA --data DATA_DIR --web WEB_DIR --out ARTIFACT_DIR [--browser PATH]
 // Prints one JSON line with what it measured; exit 0 when every check passed.
@@ -127,6 +127,68 @@ try {
   await page.waitForFunction(() => document.querySelectorAll('input[data-pick]').length === 4);
   const kept = await page.$$eval('input[data-pick]', (bs) => bs.filter((b) => b.checked).length);
   check('pick survives a reload', kept === 4, { kept });
+
+  // Evolution (the issue's steps 3 and 4): evolve from the four picks, wait for 12 rendered
+  // suggestions, select two, evolve again, and check the lineage.
+  await page.click('header nav a[data-view="evolve"]');
+  await page.waitForSelector('#evolve-go');
+  await page.fill('#evolve-count', '12');
+  await page.click('#evolve-go');
+  const evolved = async (generation) => {
+    await page.waitForFunction((g) => document.getElementById('view').dataset.generation === String(g) &&
+      document.querySelectorAll('#evolve-grid canvas[data-rendered="1"]').length === 12, generation, { timeout: 300000 });
+    await page.waitForTimeout(500);
+  };
+  await evolved(1);
+  const evo1 = await page.evaluate(() => fetch('/api/evolution').then((r) => r.json()));
+  check('12 suggestions', evo1.suggestions.length === 12 && evo1.generation === 1, { n: evo1.suggestions.length });
+  const cards = await page.$$eval('#evolve-grid canvas[data-id]', (cs) => cs.map((c) => c.dataset.id));
+  const sugVar = {};
+  for (const id of cards) {
+    const shot = await page.locator(`#evolve-grid canvas[data-id="${id}"]`).screenshot();
+    sugVar[id] = Math.round((await pngStats(page, shot)).variance);
+  }
+  check('suggestions non-blank', cards.length === 12 && Object.values(sugVar).every((v) => v > 20), { variance: sugVar });
+  // Hovering plays the suggestion's clip (the turntable alone turns it too, so compare with the flag).
+  await page.hover(`#evolve-grid canvas[data-id="${cards[0]}"]`);
+  check('hover animates', await page.$eval(`#evolve-grid canvas[data-id="${cards[0]}"]`, (c) => c.dataset.playing === '1'));
+  const picks2 = [Number(cards[1]), Number(cards[2])];
+  for (const id of picks2) await page.click(`#evolve-grid canvas[data-id="${id}"]`);
+  await page.waitForFunction(() => /2 selected/.test(document.getElementById('evolve-selected').textContent));
+  await page.waitForTimeout(300);
+  await page.screenshot({ path: path.join(args.out, 'studio_evolution_gen1.png'), fullPage: true });
+  // The selection is the server's: it survives a reload.
+  await page.reload();
+  await page.waitForFunction(() => document.querySelectorAll('#evolve-grid .card.selected').length === 2, null, { timeout: 60000 });
+  check('selection survives a reload', true);
+  await page.click('#evolve-go');
+  await page.waitForSelector('#evolve-cancel:not([hidden])', { timeout: 10000 });
+  check('evolve shows progress and cancel', await page.$eval('#evolve-progress', (b) => !b.hidden));
+  await evolved(2);
+  const evo2 = await page.evaluate(() => fetch('/api/evolution').then((r) => r.json()));
+  const gen2 = evo2.suggestions;
+  const fromPicks = gen2.filter((s) => s.parents.some((p) => picks2.includes(p))).length;
+  const usedPicks = new Set(gen2.flatMap((s) => s.parents).filter((p) => picks2.includes(p)));
+  const steered = evo2.generations.find((g) => g.generation === 2);
+  check('lineage: generation 2 descends from the two selected', gen2.length === 12 && fromPicks >= 6 &&
+        usedPicks.size === 2 && JSON.stringify(steered.selected_before) === JSON.stringify(picks2.slice().sort((a, b) => a - b)),
+        { fromPicks, usedPicks: [...usedPicks], selected_before: steered.selected_before });
+  const tree = await page.evaluate(() => ({
+    generations: [...document.querySelectorAll('#lineage g.generation')].map((g) => Number(g.dataset.generation)),
+    steered: [...document.querySelectorAll('#lineage .node.steered')].map((n) => Number(n.dataset.id)),
+    edges: document.querySelectorAll('#lineage path.edge').length,
+    bars: document.querySelectorAll('#diversity rect.bar').length,
+  }));
+  check('lineage tree shows 2 generations', tree.generations.filter((g) => g > 0).length === 2 &&
+        picks2.every((p) => tree.steered.includes(p)) && tree.edges >= 24 && tree.bars === 2, tree);
+  await page.screenshot({ path: path.join(args.out, 'studio_evolution.png'), fullPage: true });
+  // A suggestion opens in the creature view.
+  await page.click(`#evolve-grid .card[data-id="${gen2[0].id}"] a`);
+  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForTimeout(300);
+  check('suggestion opens as a creature', (await pngStats(page, await page.locator('#creature-canvas').screenshot())).variance > 20);
+  await page.evaluate(() => { location.hash = '#/repo'; });
+  await page.waitForSelector('a[href="#/creature/Fox"]', { timeout: 60000 });
 
   // Creature view of the fox: a clip plays, the skeleton and the parts show.
   await page.click('a[href="#/creature/Fox"]');

@@ -64,7 +64,10 @@ TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
     EXPECT_TRUE(c.value("ok", false)) << c.dump();
   }
   for (const char* n : {"thumbnails non-blank", "pick survives a reload", "clip plays (frames differ)", "skeleton shows",
-                        "parts colour the surface", "no foreign requests"})
+                        "parts colour the surface", "no foreign requests", "12 suggestions", "suggestions non-blank",
+                        "selection survives a reload", "lineage: generation 2 descends from the two selected",
+                        "lineage tree shows 2 generations", "suggestion opens as a creature"})
     EXPECT_TRUE(names.count(n)) << "missing check: " << n << "\n" << report.dump(1);
   EXPECT_TRUE(fs::exists(kTests / "artifacts" / "studio_repository.png"));
+  EXPECT_TRUE(fs::exists(kTests / "artifacts" / "studio_evolution.png"));
 }

@@ -4,6 +4,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { getJSON } from './api.js';
 import { loadEntry, Character, lights, partColor } from './model.js';
+import { suggestionEntry } from './evolve_view.js';
 
 const el = (tag, props = {}, ...kids) => {
   const e = Object.assign(document.createElement(tag), props);
@@ -26,7 +27,8 @@ export async function creatureView(root, name) {
       el('ul', {}, ...repo.entries.map((e) => el('li', {}, el('a', { href: `#/creature/${encodeURIComponent(e.name)}`, textContent: e.name })))));
     return;
   }
-  const entry = await getJSON(`/api/repo/${encodeURIComponent(name)}`);
+  // evo/ID: a suggestion of the current evolution run, not a repository entry.
+  const entry = name.startsWith('evo/') ? await suggestionEntry(name.slice(4)) : await getJSON(`/api/repo/${encodeURIComponent(name)}`);
   const canvas = el('canvas', { id: 'creature-canvas' });
   const info = el('div', { className: 'info' });
   root.replaceChildren(el('h2', { textContent: entry.name }), el('div', { className: 'creature' }, canvas, info));
