@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The studio's JSON API against a real `chimera serve` on a loopback port: traversal attempts,
 // bad JSON, unknown ids, size limit, bad and good uploads, concurrency, cancel, and state that
-// survives a restart.
+// survives a restart; the evolution API: its errors, a run like `chimera evolve`'s, the
+// selection, two concurrent continues and a cancel.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <map>
+#include <set>
 #include <thread>
 
 #include "../cli/process.hpp"
@@ -354,4 +357,205 @@ TEST_F(StudioApi, CancelStopsAJobBetweenSteps) {
   EXPECT_EQ(again->status, 409);
   EXPECT_EQ(entries(), 0);
   EXPECT_TRUE(fs::is_empty(repo_ / "studio" / "uploads"));
+}
+
+// ---- evolution -------------------------------------------------------------------------------
+
+namespace {
+
+// Run directories of the studio's evolution, by name (temporary ones included).
+std::set<std::string> run_dirs(const fs::path& repo) {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(repo / "studio" / "evolution" / "runs", ec))
+    out.insert(e.path().filename().string());
+  return out;
+}
+
+// Every file of a directory tree with its content, by relative path.
+std::map<std::string, std::string> tree_files(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_all(e.path());
+  return out;
+}
+
+}  // namespace
+
+class StudioEvolution : public StudioApi {
+ protected:
+  void SetUp() override {
+    StudioApi::SetUp();
+    server_.reset();
+    // Two small characters keep a generation at a few seconds.
+    auto in = chimera::test::chimera_run({"ingest", "--quiet", "--repo", repo_.string(),
+                                          (kData / "rigged_figure" / "RiggedFigure.glb").string(),
+                                          (kData / "cesium_man" / "CesiumMan.glb").string()});
+    ASSERT_EQ(in.exit_code, 0) << in.err;
+    start({"--workers", "2"});
+  }
+  httplib::Result post(const std::string& path, const std::string& body, const char* method = "POST") {
+    auto c = client();
+    return std::string(method) == "PUT" ? c.Put(path.c_str(), body, "application/json")
+                                        : c.Post(path.c_str(), body, "application/json");
+  }
+  // Starts an evolve job and waits for it; the job as it ended.
+  json evolve(const std::string& body) {
+    auto r = post("/api/evolve", body);
+    if (!r || r->status != 202) return json{{"post_status", r ? r->status : -1}, {"body", r ? r->body : ""}};
+    return wait_job(json::parse(r->body)["job"], 300);
+  }
+};
+
+TEST_F(StudioEvolution, BadRequestsAreClientErrorsAndWriteNothing) {
+  auto expect_status = [&](const std::string& body, int status, const std::string& what) {
+    auto r = post("/api/evolve", body);
+    ASSERT_TRUE(r) << body;
+    EXPECT_EQ(r->status, status) << body << " -> " << r->body;
+    const json j = json::parse(r->body, nullptr, false);
+    EXPECT_TRUE(j.is_object() && j.value("error", "").find(what) != std::string::npos) << body << " -> " << r->body;
+  };
+  expect_status("{not json", 400, "not JSON");
+  expect_status("[1, 2]", 400, "object");
+  expect_status("{}", 400, "\"from\"");
+  expect_status(R"({"from": ["CesiumMan"], "select": [1]})", 400, "\"from\"");
+  expect_status(R"({"from": "CesiumMan"})", 400, "array");
+  expect_status(R"({"from": [3]})", 400, "strings");
+  expect_status(R"({"from": ["NoSuchThing"]})", 404, "NoSuchThing");
+  expect_status(R"({"from": ["CesiumMan", "cesium_man"]})", 400, "twice");
+  expect_status(R"({"from": ["CesiumMan"], "count": 0})", 400, "count");
+  expect_status(R"({"from": ["CesiumMan"], "count": 49})", 400, "count");
+  expect_status(R"({"from": ["CesiumMan"], "count": "12"})", 400, "count");
+  expect_status(R"({"from": ["CesiumMan"], "generations": 0})", 400, "generations");
+  expect_status(R"({"from": ["CesiumMan"], "seed": -1})", 400, "seed");
+  expect_status(R"({"from": ["CesiumMan"], "colour": "red"})", 400, "colour");
+  expect_status(R"({"select": [1]})", 409, "no evolution yet");
+  expect_status(R"({"select": [1], "run": "../../etc"})", 400, "run");
+  auto sel = post("/api/evolution/selection", R"({"selected": [1]})", "PUT");
+  EXPECT_EQ(sel->status, 409) << sel->body;
+  const json none = get_json("/api/evolution");
+  EXPECT_TRUE(none["run"].is_null()) << none.dump();
+  EXPECT_EQ(none["suggestions"].size(), 0u);
+  auto del = client().Delete("/api/evolve");
+  EXPECT_EQ(del->status, 405);
+  EXPECT_EQ(del->get_header_value("Allow"), "POST");
+  for (const char* target : {"/api/evolution/runs/zz/1.glb", "/api/evolution/runs/0123456789abcdef/1.glb",
+                             "/api/evolution/runs/0123456789abcdef/state.json", "/api/evolution/runs/../1.glb",
+                             "/api/evolution/runs/0123456789abcdef/%2e%2e%2fx.glb", "/api/evolution/nothing"})
+    expect_refused(raw_get(server_->port(), target), target);
+  EXPECT_TRUE(run_dirs(repo_).empty());
+}
+
+TEST_F(StudioEvolution, RunsLikeTheCliKeepsTheSelectionAndConcurrentContinuesCorruptNothing) {
+  const json j = evolve(R"({"from": ["RiggedFigure", "cesium_man"], "count": 3, "seed": 5})");
+  ASSERT_EQ(j.value("state", ""), "done") << j.dump();
+  const std::string run = j["result"]["run"];
+  json evo = get_json("/api/evolution");
+  ASSERT_EQ(evo["run"], run) << evo.dump();
+  EXPECT_EQ(evo["generation"], 1);
+  ASSERT_EQ(evo["suggestions"].size(), 3u) << evo.dump();
+  EXPECT_EQ(evo["shapes"].size(), 5u);  // two inputs and three suggestions
+  ASSERT_EQ(evo["generations"].size(), 1u);
+  EXPECT_GT(evo["generations"][0]["diversity"].get<double>(), 0.0);
+  const fs::path run_dir = repo_ / "studio" / "evolution" / "runs" / run;
+
+  // The same run as `chimera evolve` makes from the same entries and seed, file for file.
+  const fs::path cli_out = dir_ / "cli_run";
+  auto cli = chimera::test::chimera_run({"evolve", "--repo", repo_.string(), "--from", "RiggedFigure,CesiumMan",
+                                         "--count", "3", "--seed", "5", "--out", cli_out.string()});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  EXPECT_TRUE(tree_files(cli_out) == tree_files(run_dir)) << "the studio's run differs from chimera evolve's";
+
+  // Every suggestion is served read-only, the bytes of its file.
+  for (const auto& s : evo["suggestions"]) {
+    auto r = client().Get(s["glb"].get<std::string>().c_str());
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << s.dump();
+    EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
+    EXPECT_EQ(r->body, read_all(run_dir / ("gen_1/" + s["name"].get<std::string>() + ".glb")));
+    EXPECT_FALSE(s["tool"].get<std::string>().empty());
+    EXPECT_GE(s["parents"].size(), 1u);
+  }
+  auto put = client().Put("/api/evolution/selection", R"({"selected": [4]})", "application/json");
+  EXPECT_EQ(put->status, 200);
+  put = client().Put("/api/evolution/selection", R"({"selected": [999]})", "application/json");
+  EXPECT_EQ(put->status, 404) << put->body;
+  auto bad = post("/api/evolve", R"({"select": [999]})");
+  EXPECT_EQ(bad->status, 404) << bad->body;
+
+  // The selection and the run survive a restart.
+  const std::vector<int> picks = {evo["suggestions"][0]["id"].get<int>(), evo["suggestions"][1]["id"].get<int>()};
+  put = client().Put("/api/evolution/selection", json{{"selected", picks}}.dump(), "application/json");
+  ASSERT_EQ(put->status, 200) << put->body;
+  start({"--workers", "2"});
+  evo = get_json("/api/evolution");
+  EXPECT_EQ(evo["run"], run);
+  EXPECT_EQ(evo["selected"].get<std::vector<int>>(), picks);
+
+  // Two tabs continue the same run at once (two workers, so the jobs really overlap): two runs of
+  // their own, the same files (the same seed and picks), the base unchanged, no temporary left.
+  const auto base_before = tree_files(run_dir);
+  std::string ja, jb;
+  const std::string body = json{{"select", picks}}.dump();
+  std::thread ta([&] {
+    auto r = post("/api/evolve", body);
+    if (r && r->status == 202) ja = json::parse(r->body)["job"];
+  });
+  std::thread tb([&] {
+    auto r = post("/api/evolve", body);
+    if (r && r->status == 202) jb = json::parse(r->body)["job"];
+  });
+  ta.join();
+  tb.join();
+  ASSERT_FALSE(ja.empty());
+  ASSERT_FALSE(jb.empty());
+  const json da = wait_job(ja, 300), db = wait_job(jb, 300);
+  ASSERT_EQ(da["state"], "done") << da.dump();
+  ASSERT_EQ(db["state"], "done") << db.dump();
+  const std::string ra = da["result"]["run"], rb = db["result"]["run"];
+  EXPECT_NE(ra, rb);
+  EXPECT_EQ(run_dirs(repo_), (std::set<std::string>{run, ra, rb}));
+  EXPECT_TRUE(tree_files(run_dir) == base_before) << "the base run was written";
+  const fs::path runs = repo_ / "studio" / "evolution" / "runs";
+  auto fa = tree_files(runs / ra), fb = tree_files(runs / rb);
+  EXPECT_TRUE(fa == fb) << "two continues of the same run with the same picks differ";
+  EXPECT_TRUE(fa.count("gen_2/gallery.html"));
+  evo = get_json("/api/evolution");
+  EXPECT_TRUE(evo["run"] == ra || evo["run"] == rb) << evo.dump();
+  EXPECT_EQ(evo["generation"], 2);
+  ASSERT_EQ(evo["generations"].size(), 2u);
+  EXPECT_EQ(evo["generations"][1]["selected_before"].get<std::vector<int>>(), picks);
+  EXPECT_TRUE(evo["selected"].empty()) << "a new generation starts with no selection";
+  int steered = 0;
+  for (const auto& s : evo["suggestions"]) {
+    EXPECT_EQ(s["generation"], 2);
+    for (int p : s["parents"]) steered += p == picks[0] || p == picks[1];
+  }
+  EXPECT_GE(steered, 1) << evo.dump();
+  // The studio's run is a `chimera evolve` run: the CLI continues it.
+  auto cont = chimera::test::chimera_run({"evolve", "--continue", (runs / ra).string(), "--json"});
+  EXPECT_EQ(cont.exit_code, 0) << cont.err;
+}
+
+TEST_F(StudioEvolution, CancelledEvolveWritesNothing) {
+  const json first = evolve(R"({"from": ["RiggedFigure", "CesiumMan"], "count": 3})");
+  ASSERT_EQ(first.value("state", ""), "done") << first.dump();
+  const std::string run = first["result"]["run"];
+  const auto before = run_dirs(repo_);
+  for (const std::string body : {std::string(R"({"select": [3], "generations": 10})"),
+                                 std::string(R"({"from": ["RiggedFigure", "CesiumMan"], "count": 6, "generations": 10})")}) {
+    auto r = post("/api/evolve", body);
+    ASSERT_EQ(r->status, 202) << r->body;
+    const std::string id = json::parse(r->body)["job"];
+    // Cancel while it runs, once a generation is under way.
+    const auto t0 = std::chrono::steady_clock::now();
+    while (get_json("/api/jobs/" + id).value("progress", 0.0) < 0.05 &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    auto c = client().Post(("/api/jobs/" + id + "/cancel").c_str(), "", "application/json");
+    ASSERT_EQ(c->status, 202) << c->body;
+    EXPECT_EQ(wait_job(id, 120)["state"], "cancelled") << body;
+    EXPECT_EQ(run_dirs(repo_), before) << body;
+    EXPECT_EQ(get_json("/api/evolution")["run"], run) << body;
+  }
 }
