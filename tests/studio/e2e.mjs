@@ -133,13 +133,15 @@ try {
   await page.click('header nav a[data-view="evolve"]');
   await page.waitForSelector('#evolve-go');
   await page.fill('#evolve-count', '12');
-  await page.click('#evolve-go');
+  let t0 = Date.now();
+  await page.click('#evolve-go', { timeout: 120000 });
   const evolved = async (generation) => {
     await page.waitForFunction((g) => document.getElementById('view').dataset.generation === String(g) &&
       document.querySelectorAll('#evolve-grid canvas[data-rendered="1"]').length === 12, generation, { timeout: 300000 });
     await page.waitForTimeout(500);
   };
   await evolved(1);
+  report.evolve_seconds = [(Date.now() - t0) / 1000];
   const evo1 = await page.evaluate(() => fetch('/api/evolution').then((r) => r.json()));
   check('12 suggestions', evo1.suggestions.length === 12 && evo1.generation === 1, { n: evo1.suggestions.length });
   const cards = await page.$$eval('#evolve-grid canvas[data-id]', (cs) => cs.map((c) => c.dataset.id));
@@ -161,10 +163,12 @@ try {
   await page.reload();
   await page.waitForFunction(() => document.querySelectorAll('#evolve-grid .card.selected').length === 2, null, { timeout: 60000 });
   check('selection survives a reload', true);
-  await page.click('#evolve-go');
+  t0 = Date.now();
+  await page.click('#evolve-go', { timeout: 120000 });
   await page.waitForSelector('#evolve-cancel:not([hidden])', { timeout: 10000 });
   check('evolve shows progress and cancel', await page.$eval('#evolve-progress', (b) => !b.hidden));
   await evolved(2);
+  report.evolve_seconds.push((Date.now() - t0) / 1000);
   const evo2 = await page.evaluate(() => fetch('/api/evolution').then((r) => r.json()));
   const gen2 = evo2.suggestions;
   const fromPicks = gen2.filter((s) => s.parents.some((p) => picks2.includes(p))).length;

@@ -143,8 +143,9 @@ class ThumbnailRenderer {
     this.renderer.setPixelRatio(1);
     this.renderer.setSize(size, size, false);
     this.items = new Set();
-    this.clock = new THREE.Clock();
     this.running = false;
+    this.next = 0;        // the thumbnail the next frame starts with
+    this.budgetMs = 12;   // of a 16 ms frame, leaving the rest to the page
   }
 
   add(canvas, character) {
@@ -159,20 +160,29 @@ class ThumbnailRenderer {
     canvas.width = canvas.height = this.size;
     const item = { canvas, ctx: canvas.getContext('2d'), scene, camera, character, frames: 0 };
     this.items.add(item);
-    if (!this.running) { this.running = true; this.clock.start(); requestAnimationFrame(() => this.tick()); }
+    if (!this.running) { this.running = true; requestAnimationFrame(() => this.tick()); }
     return () => this.items.delete(item);
   }
 
+  // Renders as many thumbnails as fit in a frame's budget, round robin, so that a gallery of a
+  // dozen on a software renderer still leaves the page responsive; each one advances by its own
+  // elapsed time, so a thumbnail drawn less often still animates at the right speed.
   tick() {
-    const dt = Math.min(this.clock.getDelta(), 0.1);
-    for (const it of this.items) {
+    const start = performance.now();
+    const items = [...this.items];
+    for (let k = 0; k < items.length; ++k) {
+      const it = items[(this.next + k) % items.length];
       if (!it.canvas.isConnected) { this.items.delete(it); continue; }
+      const t = performance.now();
+      const dt = it.last === undefined ? 0 : Math.min((t - it.last) / 1000, 0.5);
+      it.last = t;
       it.character.update(dt);
       it.character.root.rotation.y += dt * 0.4;
       this.renderer.render(it.scene, it.camera);
       it.ctx.clearRect(0, 0, this.size, this.size);
       it.ctx.drawImage(this.renderer.domElement, 0, 0);
       if (++it.frames === 2) it.canvas.dataset.rendered = '1';
+      if (performance.now() - start > this.budgetMs) { this.next = (this.next + k + 1) % items.length; break; }
     }
     if (this.items.size === 0) { this.running = false; return; }
     requestAnimationFrame(() => this.tick());
