@@ -92,3 +92,37 @@ TEST(EvolveSet, GenerationIsDeterministicAndSteered) {
   }
   EXPECT_GE(from_selected, 4) << "of " << s->suggestions.size();
 }
+
+TEST(EvolveSet, CancelStopsTheGenerationBetweenToolApplications) {
+  STICK(man, "humanoid");
+  STICK(quad, "quadruped");
+  EvolveOptions o;
+  o.count = 4;
+  o.threads = 1;
+  std::vector<Individual> inputs(2);
+  inputs[0].id = 0;
+  inputs[0].name = "humanoid";
+  inputs[0].model = man;
+  inputs[1].id = 1;
+  inputs[1].name = "quadruped";
+  inputs[1].model = quad;
+  for (auto& x : inputs) score_individual(x, o);
+  std::vector<const Individual*> pop{&inputs[0], &inputs[1]};
+  // The flag goes up after the second tool application: no third one starts.
+  int polls = 0, applied = 0;
+  o.progress = [&](int done, int) { applied = done; };
+  o.cancelled = [&] { return ++polls > 2; };
+  auto r = evolve_generation(pop, 1, 2, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "cancelled");
+  EXPECT_EQ(applied, 2);
+  // Never raised: the same generation as without the hook.
+  o.cancelled = [] { return false; };
+  o.progress = nullptr;
+  auto a = evolve_generation(pop, 1, 2, o);
+  o.cancelled = nullptr;
+  auto b = evolve_generation(pop, 1, 2, o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->suggestions.size(), b->suggestions.size());
+  for (size_t i = 0; i < a->suggestions.size(); ++i) EXPECT_EQ(a->suggestions[i].detail, b->suggestions[i].detail);
+}
