@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Hash routes: #/repo (default), #/creature, #/creature/NAME. Phase 2 adds #/evolve and #/fabricate.
+// Hash routes: #/repo (default), #/evolve, #/creature, #/creature/NAME, #/creature/evo/ID (a suggestion). Phase 2 adds #/evolve and #/fabricate.
 import { getJSON } from './api.js';
 import { repoView } from './repo_view.js';
 import { creatureView, stopCreature } from './creature_view.js';
 import { fabricateView, stopFabricate } from './fabricate_view.js';
+import { evolveView } from './evolve_view.js';
 
 const view = document.getElementById('view');
 const status = document.getElementById('status');
@@ -13,7 +14,8 @@ async function route() {
   for (const a of document.querySelectorAll('header nav a')) a.classList.toggle('active', a.dataset.view === page);
   try {
     if (page !== 'fabricate') stopFabricate();
-    if (page === 'creature') await creatureView(view, rest.length ? decodeURIComponent(rest.join('/')) : '');
+    if (page === 'evolve') { stopCreature(); await evolveView(view); }
+    else if (page === 'creature') await creatureView(view, rest.length ? decodeURIComponent(rest.join('/')) : '');
     else if (page === 'fabricate') { stopCreature(); await fabricateView(view, rest.length ? decodeURIComponent(rest.join('/')) : ''); }
     else { stopCreature(); await repoView(view); }
   } catch (e) {
