@@ -123,6 +123,7 @@ struct FabricateArgs {
   std::string key_poses = "standing";  // standing | even
   double height_mm = 120.0;
   double clearance_mm = 0.4;
+  double min_margin_mm = 1.0;
   std::vector<std::string> keep_joints;
   std::vector<std::string> joint_types;  // NAME=ball|hinge
   std::vector<int> drop_poses;

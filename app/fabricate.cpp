@@ -22,10 +22,12 @@ int run_fabricate(const FabricateArgs& a) {
   FabricateOptions o;
   o.height_mm = a.height_mm;
   o.joint.clearance = a.clearance_mm;
+  o.balance.min_margin = a.min_margin_mm;
   o.keep_joints = a.keep_joints;
   o.drop_poses = a.drop_poses;
   if (!(a.height_mm > 0) || !std::isfinite(a.height_mm)) return report(bad_input("", "--height-mm must be positive"));
   if (!(a.clearance_mm > 0) || !std::isfinite(a.clearance_mm)) return report(bad_input("", "--clearance-mm must be positive"));
+  if (!(a.min_margin_mm > 0) || !std::isfinite(a.min_margin_mm)) return report(bad_input("", "--min-margin-mm must be positive"));
   if (a.pose_count < 1) return report(bad_input("", "--pose-count must be at least 1"));
   for (const auto& spec : a.joint_types) {
     const auto eq = spec.find('=');

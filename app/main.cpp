@@ -155,6 +155,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cf->add_option("--height-mm", fab.height_mm, "Printed height")->capture_default_str();
   cf->add_option("--clearance-mm", fab.clearance_mm, "Gap between moving surfaces")->capture_default_str();
+  cf->add_option("--min-margin-mm", fab.min_margin_mm,
+                 "A pose stands when its centre of mass is at least this far inside its support polygon")
+      ->capture_default_str();
   cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");
   cf->add_option("--joint", fab.joint_types, "Joint type override NAME=ball|hinge (repeatable)");
   cf->add_option("--drop-pose", fab.drop_poses, "Leave out pose K (0-based) from balancing (repeatable)");

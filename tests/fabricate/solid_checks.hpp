@@ -6,6 +6,10 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <tuple>
@@ -63,6 +67,47 @@ inline double hull_depth(const std::vector<Eigen::Vector2d>& pts, const Eigen::V
     depth = std::min(depth, ext);
   }
   return depth;
+}
+
+// A binary STL (our writer's format) as triangles with unwelded corners: #F*3 by 3 vertices.
+inline Mesh read_binary_stl(const std::filesystem::path& p) {
+  Mesh m;
+  std::ifstream s(p, std::ios::binary);
+  char head[80];
+  std::uint32_t n = 0;
+  s.read(head, 80);
+  s.read(reinterpret_cast<char*>(&n), 4);
+  if (!s) return m;
+  m.V.resize(3 * static_cast<Eigen::Index>(n), 3);
+  m.F.resize(n, 3);
+  for (std::uint32_t t = 0; t < n && s; ++t) {
+    float d[12];
+    char attr[2];
+    s.read(reinterpret_cast<char*>(d), 48);
+    s.read(attr, 2);
+    for (int c = 0; c < 3; ++c) {
+      m.V.row(3 * t + c) = Eigen::Vector3d(d[3 + 3 * c], d[4 + 3 * c], d[5 + 3 * c]).transpose();
+      m.F(t, c) = static_cast<int>(3 * t + c);
+    }
+  }
+  if (!s) return Mesh{};
+  return m;
+}
+
+// Slices `file` with PrusaSlicer (supports on: printed in place the torso rests on its joints)
+// and returns the number of layers in the G-code, -1 when the slicer fails.
+inline int prusa_layers(const std::filesystem::path& file, const std::filesystem::path& gcode) {
+  std::filesystem::remove(gcode);
+  const std::string cmd = "prusa-slicer --loglevel=1 --support-material --layer-height 0.2 --first-layer-height 0.2 "
+                          "--export-gcode --center 100,100 --output '" + gcode.string() + "' '" + file.string() +
+                          "' >/dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) return -1;
+  std::ifstream gc(gcode);
+  std::string line;
+  int layers = 0;
+  while (std::getline(gc, line))
+    if (line.rfind(";LAYER_CHANGE", 0) == 0) ++layers;
+  return layers;
 }
 
 }  // namespace chimera::test_checks

@@ -35,8 +35,8 @@ TEST(BalancePoses, CarvingMovesTheCentreOfMassOverTheSupport) {
   EXPECT_GT(r->carved_volume, 0);
   // Independent check: carve the void out of the solid, then its centre of mass in each pose
   // must lie over the foot's footprint.
-  EXPECT_EQ(test_checks::watertight_problem(r->void_mesh), "");
-  auto carved = solid_boolean(*torso, r->void_mesh, BooleanOp::Difference);
+  EXPECT_EQ(test_checks::watertight_problem(r->voids[0]), "");
+  auto carved = solid_boolean(*torso, r->voids[0], BooleanOp::Difference);
   ASSERT_TRUE(carved.ok()) << carved.error().what();
   const auto [vol, com] = test_checks::volume_and_centroid(*carved);
   EXPECT_NEAR(vol, test_checks::volume_and_centroid(*torso).first - r->carved_volume, 1e-6 * vol);

@@ -93,39 +93,13 @@ TEST(FabricateReal, CliWritesSliceablePrintFiles) {
   for (const auto& e : fs::directory_iterator(out / "pieces")) files.push_back(e.path());
   for (const auto& f : files) {
     // Expected height: the piece's (or the assembly's) z extent from the file itself.
-    double height = 0;
+    double height = rep["height_mm"].get<double>();
     if (f.extension() == ".stl") {
-      std::ifstream s(f, std::ios::binary);
-      char head[80];
-      std::uint32_t n = 0;
-      s.read(head, 80);
-      s.read(reinterpret_cast<char*>(&n), 4);
-      float lo = 1e30f, hi = -1e30f;
-      for (std::uint32_t t = 0; t < n; ++t) {
-        float d[12];
-        char attr[2];
-        s.read(reinterpret_cast<char*>(d), 48);
-        s.read(attr, 2);
-        for (int k : {5, 8, 11}) {
-          lo = std::min(lo, d[k]);
-          hi = std::max(hi, d[k]);
-        }
-      }
-      height = hi - lo;
-    } else {
-      height = rep["height_mm"].get<double>();
+      const Mesh m = test_checks::read_binary_stl(f);
+      height = m.V.col(2).maxCoeff() - m.V.col(2).minCoeff();
     }
-    const fs::path g = fs::temp_directory_path() / "chimera-fabricate-slice.gcode";
-    fs::remove(g);
-    // Supports: printed in place, the torso rests on its legs' joints, not on the bed.
-    const std::string cmd = "prusa-slicer --loglevel=1 --support-material --layer-height 0.2 --first-layer-height 0.2 "
-                            "--export-gcode --center 100,100 --output '" + g.string() + "' '" + f.string() + "' >/dev/null 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << f;
-    std::ifstream gc(g);
-    std::string line;
-    int layers = 0;
-    while (std::getline(gc, line))
-      if (line.rfind(";LAYER_CHANGE", 0) == 0) ++layers;
+    const int layers = test_checks::prusa_layers(f, fs::temp_directory_path() / "chimera-fabricate-slice.gcode");
+    ASSERT_GE(layers, 0) << f;
     EXPECT_GE(layers, static_cast<int>(height / 0.2) - 1) << f << " height " << height;
   }
 }

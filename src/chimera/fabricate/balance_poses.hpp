@@ -18,6 +18,8 @@ struct BalanceOptions {
                                    // layer, elephant's foot and bed levelling are below it)
   double min_margin = 1.0;      // every pose must reach this margin (mm) to count as standing
   double batch_fraction = 0.02; // voxels carved between centre-of-mass updates, of the candidates
+  double carve_min_fraction = 0.1;  // besides the torso, pieces with at least this fraction of the
+                                    // volume are carved too (ours; < 0: the torso only, as the paper)
 };
 
 // A pose of the articulated print: each piece's rigid transform (4 by 4, rest -> posed). The
@@ -34,13 +36,18 @@ struct PoseBalance {
   double ground_shift = 0.0;                       // added to y to rest on the ground
 };
 
+struct CarvedVoxel {
+  int piece = 0;
+  Eigen::Vector3i index = Eigen::Vector3i::Zero();  // in the grid of the piece's rest pose
+};
+
 struct BalanceResult {
   std::vector<PoseBalance> poses;
-  std::vector<Eigen::Vector3i> carved;   // voxel indices (grid of the torso's rest pose)
-  Eigen::Vector3d grid_origin = Eigen::Vector3d::Zero();
+  std::vector<CarvedVoxel> carved;
+  Eigen::Vector3d grid_origin = Eigen::Vector3d::Zero();  // the torso's grid
   double voxel = 0.0;
   double carved_volume = 0.0;
-  Mesh void_mesh;                        // closed, outward: the carved region (empty if none)
+  std::vector<Mesh> voids;               // per piece, closed, outward: its carved region (empty if none)
   std::vector<int> failing;              // poses that stay below min_margin
   int candidates = 0;                    // voxels deep enough inside to be carvable
 };
@@ -51,10 +58,11 @@ double polygon_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vec
 // Convex hull, counter-clockwise (Andrew's monotone chain).
 std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> pts);
 
-// pieces[0] is the torso, the only one carved. Voxels of the torso at rest, deeper than min_wall,
-// are carried rigidly by the torso's transform into every pose; they are carved by the paper's
-// heuristic until every pose reaches min_margin or no candidate is left (then `failing` names the
-// poses). The carved set is kept well-composed so that its voxel boundary is a closed 2-manifold.
+// pieces[0] is the torso, always carvable; others too when heavy (carve_min_fraction). Voxels of
+// each carvable piece at rest, deeper than min_wall, are carried rigidly by the piece's transform
+// into every pose; they are carved by the paper's heuristic until every pose reaches min_margin or
+// no candidate is left (then the best state seen is kept and `failing` names the poses). Each
+// piece's carved set is kept well-composed so that its voxel boundary is a closed 2-manifold.
 Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
                                     const BalanceOptions& o = {});
 

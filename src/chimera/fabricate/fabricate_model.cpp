@@ -494,8 +494,12 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       }
       return T;
     };
-    // Each pose comes to rest as the print would on a table.
+    // Each pose first as designed, resting on its lowest points (tipped only until they span a
+    // polygon), for the carving to balance; a pose carving cannot balance then comes to rest as
+    // the print would on a table (settle_pose), and the balance is redone with that stance.
     std::vector<MassProperties> mps;
+    std::vector<PiecePose> settled_poses;
+    std::vector<Settled> settled;
     double total = 0;
     for (const auto& pc : *pieces) {
       mps.push_back(mass_properties(pc.V, pc.F));
@@ -515,25 +519,48 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       }
       SettleOptions so;
       so.contact_tolerance = o.balance.contact_tolerance;
+      SettleOptions designed = so;
+      designed.until_polygon = true;
+      const Settled sd = settle_pose(P, com / total, designed);
       const Settled st = settle_pose(P, com / total, so);
-      for (auto& t : T) t = st.transform * t;
-      res.piece_poses.push_back(T);
-      res.tilt_deg.push_back(st.tilt_deg);
-      if (!st.ok)
-        return bad_input("", "pose " + std::to_string(res.pose_ids[res.piece_poses.size() - 1]) + " (" +
-                                 res.pose_names[res.piece_poses.size() - 1] + ") only rests after tipping " +
-                                 fmt("%.0f degrees", st.tilt_deg) + "; drop it with --drop-pose");
+      PiecePose Td = T, Ts = T;
+      for (auto& t : Td) t = sd.transform * t;
+      for (auto& t : Ts) t = st.transform * t;
+      res.piece_poses.push_back(Td);
+      res.tilt_deg.push_back(sd.tilt_deg);
+      settled_poses.push_back(Ts);
+      settled.push_back(st);
     }
     auto bo = o.balance;
     bo.min_wall = o.min_wall_mm;
+    {
+      auto first = balance_poses(*pieces, res.piece_poses, bo);
+      if (!first) return first.error();
+      bool redo = false;
+      for (int k : first->failing) {
+        if (!settled[k].ok)
+          return bad_input("", "pose " + std::to_string(res.pose_ids[k]) + " (" + res.pose_names[k] +
+                                   ") does not stand as designed (margin " + fmt("%.1f mm", first->poses[k].margin_after) +
+                                   " after carving) and only rests after tipping " + fmt("%.0f degrees", settled[k].tilt_deg) +
+                                   "; drop it with --drop-pose");
+        if (settled[k].tilt_deg > res.tilt_deg[k] + 1e-9) {
+          res.piece_poses[k] = settled_poses[k];
+          res.tilt_deg[k] = settled[k].tilt_deg;
+          redo = true;
+        }
+      }
+      if (!redo) res.balance = std::move(*first);
+    }
     if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
       for (size_t k = 0; k < res.piece_poses.size(); ++k)
         for (size_t i = 0; i < res.pieces.size(); ++i)
           std::fprintf(stderr, "pose %zu piece %zu (%s)\n%s\n", k, i, res.pieces[i].name.c_str(),
                        [&] { std::ostringstream ss; ss << res.piece_poses[k][i]; return ss.str(); }().c_str());
-    auto bal = balance_poses(*pieces, res.piece_poses, bo);
-    if (!bal) return bal.error();
-    res.balance = std::move(*bal);
+    if (res.balance.poses.empty()) {
+      auto bal = balance_poses(*pieces, res.piece_poses, bo);
+      if (!bal) return bal.error();
+      res.balance = std::move(*bal);
+    }
     if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
       for (const auto& pb : res.balance.poses) {
         std::fprintf(stderr, "support (%zu):", pb.support.size());
@@ -552,11 +579,13 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       return bad_input("", "poses " + names + " cannot stand even after carving (margins " + margins +
                                ", need " + fmt("%.1f mm", bo.min_margin) + "); drop them with --drop-pose");
     }
-    const Mesh uncarved_torso = (*pieces)[0];
-    if (res.balance.void_mesh.F.rows() > 0) {
-      auto carved = solid_boolean((*pieces)[0], res.balance.void_mesh, BooleanOp::Difference);
+    std::vector<std::pair<int, Mesh>> uncarved;  // (piece, before carving), for the wall measure
+    for (size_t i = 0; i < res.balance.voids.size() && i < pieces->size(); ++i) {
+      if (res.balance.voids[i].F.rows() == 0) continue;
+      uncarved.emplace_back(static_cast<int>(i), (*pieces)[i]);
+      auto carved = solid_boolean((*pieces)[i], res.balance.voids[i], BooleanOp::Difference);
       if (!carved) return carved.error();
-      (*pieces)[0] = std::move(*carved);
+      (*pieces)[i] = std::move(*carved);
     }
     lap("carve");
     step_starts(0.85, "measure");
@@ -588,22 +617,22 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       res.min_clearance = std::min(res.min_clearance, fj.clearance);
       res.min_wall = std::min(res.min_wall, fj.wall);
     }
-    if (!res.balance.carved.empty()) {
-      // Void to outer surface (the torso before carving). Voxel corners are the void's extreme
+    for (const auto& [piece, T] : uncarved) {
+      // Void to outer surface (the piece before carving). Voxel corners are the void's extreme
       // points; exact distances for those the nearest-vertex bound cannot rule out.
-      const Mesh& T = uncarved_torso;
+      const Mesh& void_mesh = res.balance.voids[piece];
       const PointIndex tv(T.V);
       double max_edge = 0;
       for (int f = 0; f < T.F.rows(); ++f)
         for (int e = 0; e < 3; ++e) max_edge = std::max(max_edge, (T.V.row(T.F(f, e)) - T.V.row(T.F(f, (e + 1) % 3))).norm());
       std::vector<std::pair<double, int>> bound;
-      for (int i = 0; i < res.balance.void_mesh.V.rows(); ++i)
-        bound.emplace_back(std::sqrt(tv.nearest(res.balance.void_mesh.V.row(i).transpose()).second), i);
+      for (int i = 0; i < void_mesh.V.rows(); ++i)
+        bound.emplace_back(std::sqrt(tv.nearest(void_mesh.V.row(i).transpose()).second), i);
       std::sort(bound.begin(), bound.end());
       double w = std::numeric_limits<double>::infinity();
       for (size_t n = 0; n < bound.size() && n < 4000; ++n) {
         if (bound[n].first - max_edge > w) break;
-        const Eigen::Vector3d q = res.balance.void_mesh.V.row(bound[n].second).transpose();
+        const Eigen::Vector3d q = void_mesh.V.row(bound[n].second).transpose();
         w = std::min(w, point_mesh_distance(q, T.V, T.F, bound[n].first + max_edge));
       }
       res.min_wall = std::min(res.min_wall, w);

@@ -13,6 +13,9 @@ struct SettleOptions {
   double contact_tolerance = 0.8;  // as BalanceOptions::contact_tolerance
   double max_tilt_deg = 25.0;      // more than this and the pose is not the one designed
   int max_steps = 8;
+  // Stop as soon as the contacts span a polygon, wherever the centre of mass is: the pose as
+  // designed, resting on its lowest points, which carving then tries to balance (section 5.2).
+  bool until_polygon = false;
 };
 
 struct Settled {
