@@ -3,6 +3,7 @@
 """Bone heat (chimera) against Blender's automatic weights, side by side in one run.
 
     python3 bench/autoweights_vs_blender.py --build build [--repeat 3] [--out docs/BENCHMARKS_weights.md]
+                                            [--json FILE]   (the results for bench/report.py)
 
 Needs the build made with -DCHIMERA_BENCH=ON (bench_autoweights) and `blender` on PATH; without
 Blender it says so and exits 0. For each case both tools get the same OBJ and the same bone segments
@@ -141,6 +142,7 @@ def main():
     ap.add_argument('--build', default='build', help='CMake build directory (configured with -DCHIMERA_BENCH=ON)')
     ap.add_argument('--repeat', type=int, default=3)
     ap.add_argument('--out', default=os.path.join(ROOT, 'docs', 'BENCHMARKS_weights.md'))
+    ap.add_argument('--json', help='also write the per-case results as JSON (bench/report.py reads it)')
     ap.add_argument('--work', help='keep the intermediate files here (default: a temporary directory)')
     ap.add_argument('--cases', default='cylinder,man,camel')
     ap.add_argument('--sweep-c', default='2,4,6',
@@ -308,6 +310,10 @@ def main():
     ]
     with open(a.out, 'w') as f:
         f.write('\n'.join(lines))
+    if a.json:
+        with open(a.json, 'w') as f:
+            json.dump({'date': date, 'blender_version': bver, 'repeat': a.repeat, 'blender_size': a.blender_size,
+                       'cases': results}, f, indent=1)
     print('\n'.join(l for l in lines if l.startswith('|')))
     print('wrote', a.out)
     return 0

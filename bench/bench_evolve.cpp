@@ -4,15 +4,18 @@
 // the tools run in parallel on --threads threads (budget: 2 s on this 2-core machine), then the
 // 12 thumbnails rendered (timed separately), then a check run of each tool alone.
 //
-//   bench_evolve [--threads N] [--count K] [--triangles T]
+//   bench_evolve [--threads N] [--count K] [--triangles T] [--json FILE]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 #include <set>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "../tests/shared/capsule_characters.hpp"
 #include "chimera/evolve/evolve_set.hpp"
@@ -48,7 +51,10 @@ Result<RiggedModel> character(bool humanoid, int triangles) {
 
 int main(int argc, char** argv) {
   int threads = 2, count = 12, triangles = 20000;
+  std::string json_path;
+  nlohmann::json J;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--json")) json_path = argv[i + 1];
     if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--count")) count = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--triangles")) triangles = std::atoi(argv[i + 1]);
@@ -72,6 +78,8 @@ int main(int argc, char** argv) {
     std::printf("%s: %d triangles, %d joints, %zu parts (ingest %.2f s, not timed below)\n", inputs[k].name.c_str(),
                 inputs[k].model.mesh.num_faces(), inputs[k].model.skeleton.size(), inputs[k].model.meta.parts.size(),
                 seconds_since(t0));
+    J["inputs"].push_back({{"name", inputs[k].name}, {"triangles", inputs[k].model.mesh.num_faces()},
+                           {"joints", inputs[k].model.skeleton.size()}, {"parts", inputs[k].model.meta.parts.size()}});
   }
   std::vector<const Individual*> pop{&inputs[0], &inputs[1]};
   const auto t0 = Clock::now();
@@ -88,6 +96,15 @@ int main(int argc, char** argv) {
               "diversity %.4f\n",
               g->suggestions.size(), threads, gen_s, gen_cpu, g->candidates, g->failed, g->implausible, g->diversity);
   for (const auto& f : g->failures) std::printf("  failed: %s\n", f.c_str());
+  J["threads"] = threads;
+  J["count"] = count;
+  J["suggestions"] = g->suggestions.size();
+  J["generation_s"] = gen_s;
+  J["generation_cpu_s"] = gen_cpu;
+  J["candidates"] = g->candidates;
+  J["failed"] = g->failed;
+  J["implausible"] = g->implausible;
+  J["diversity"] = g->diversity;
   const auto t1 = Clock::now();
   size_t png_bytes = 0;
   for (const auto& x : g->suggestions) {
@@ -101,6 +118,8 @@ int main(int argc, char** argv) {
   const double render_s = seconds_since(t1);
   std::printf("rendering %zu thumbnails (256x256, OSMesa): %.2f s (%.0f ms each, %zu PNG bytes)\n",
               g->suggestions.size(), render_s, 1000 * render_s / g->suggestions.size(), png_bytes);
+  J["thumbnails_s"] = render_s;
+  J["tools"] = nlohmann::json::array();
   // Each tool alone, one thread: where the time goes.
   for (const auto& c : enumerate_candidates(pop, o.max_parent_faces)) {
     static std::set<std::string> seen;

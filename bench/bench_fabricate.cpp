@@ -1,11 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Fabricate stage timing: the ingested Fox, midpoint-subdivided to ~15k or ~62k triangles (weights
 // interpolated), three key poses of its Survey clip; prints each step's seconds and share.
-// Usage: bench_fabricate [subdivisions=2]
+// Usage: bench_fabricate [subdivisions=2] [--json FILE]  (the JSON adds the balance margins per pose)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "chimera/fabricate/fabricate_model.hpp"
 #include "chimera/ingest/ingest_character.hpp"
@@ -56,7 +61,12 @@ void subdivide(RiggedModel& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int levels = argc > 1 ? std::atoi(argv[1]) : 2;
+  int levels = 2;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else levels = std::atoi(argv[i]);
+  }
   auto loaded = io::load_model(std::string(CHIMERA_DATA_DIR) + "/fox/Fox.glb");
   if (!loaded) return std::fprintf(stderr, "%s\n", loaded.error().what().c_str()), 1;
   auto in = ingest_character(*loaded);
@@ -72,5 +82,41 @@ int main(int argc, char** argv) {
   if (!r) return std::fprintf(stderr, "fabricate: %s\n", r.error().what().c_str()), 1;
   std::printf("fox x%d: %d triangles, %zu pieces, 3 poses: %.2f s total\n", levels, m.mesh.num_faces(), r->pieces.size(), total);
   for (const auto& [step, s] : r->timings) std::printf("  %-14s %7.3f s  %5.1f%%\n", step.c_str(), s, 100 * s / total);
+  for (size_t k = 0; k < r->balance.poses.size(); ++k) {
+    const auto& p = r->balance.poses[k];
+    std::printf("  pose %-10s margin %6.2f mm before carving, %6.2f after (best possible %.2f, needed %.1f)\n",
+                k < r->pose_names.size() ? r->pose_names[k].c_str() : "?", p.margin_before, p.margin_after,
+                p.target_margin, o.balance.min_margin);
+  }
+  if (!json_path.empty()) {
+    nlohmann::json j;
+    j["character"] = "fox";
+    j["subdivisions"] = levels;
+    j["triangles"] = m.mesh.num_faces();
+    j["pieces"] = r->pieces.size();
+    j["joints_kept"] = 0;
+    for (const auto& fj : r->joints) j["joints_kept"] = j["joints_kept"].get<int>() + (fj.keep ? 1 : 0);
+    j["poses"] = 3;
+    j["height_mm"] = o.height_mm;
+    j["total_s"] = total;
+    j["steps"] = nlohmann::json::array();
+    for (const auto& [step, s] : r->timings) j["steps"].push_back({{"step", step}, {"s", s}});
+    j["balance"] = nlohmann::json::array();
+    for (size_t k = 0; k < r->balance.poses.size(); ++k) {
+      const auto& p = r->balance.poses[k];
+      j["balance"].push_back({{"pose", k < r->pose_names.size() ? r->pose_names[k] : std::to_string(k)},
+                              {"margin_before_mm", p.margin_before}, {"margin_after_mm", p.margin_after},
+                              {"best_margin_mm", p.target_margin},
+                              {"tilt_deg", k < r->tilt_deg.size() ? r->tilt_deg[k] : 0.0}});
+    }
+    j["min_margin_mm"] = o.balance.min_margin;
+    j["failing_poses"] = r->balance.failing.size();
+    j["carved_volume_mm3"] = r->balance.carved_volume;
+    j["min_clearance_mm"] = r->min_clearance;
+    j["min_wall_mm"] = r->min_wall;
+    std::ofstream f(json_path);
+    f << j.dump(1) << '\n';
+    if (!f) return std::fprintf(stderr, "bench_fabricate: cannot write %s\n", json_path.c_str()), 1;
+  }
   return 0;
 }

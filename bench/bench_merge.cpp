@@ -4,7 +4,7 @@
 // (at least 10 times faster); and how the bridge grows with m n and the merge with mesh size,
 // written as CSV for docs/merge_scaling.png (bench/plot_merge_scaling.py).
 //
-//   bench_merge [--csv FILE] [--repeat N]
+//   bench_merge [--csv FILE] [--json FILE] [--repeat N]
 //
 // Plain timing rather than Google Benchmark: each configuration needs its fixtures rigged by a
 // full bone heat first, and the CSV carries per-stage times from MergeReport.
@@ -17,6 +17,8 @@
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "../tests/merge/rigged_shapes.hpp"
 #include "chimera/merge/bridge_triangulation.hpp"
@@ -92,11 +94,14 @@ MergeTiming time_merge(int km, int rings_m, int kp, int rings_p, int repeat, boo
 int main(int argc, char** argv) {
   std::string csv = std::string(CHIMERA_DATA_DIR) + "/../docs/merge_scaling.csv";
   int repeat = 7;
+  std::string json_path;
+  nlohmann::json J;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: %s [--csv FILE] [--repeat N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--csv FILE] [--json FILE] [--repeat N]\n", argv[0]);
       return 2;
     }
   }
@@ -127,6 +132,18 @@ int main(int argc, char** argv) {
               "%.4f, mean %.5f\n\n",
               b.carried_max_difference, b.carried_mean_difference, b.outside_max_difference, b.outside_mean_difference);
 
+  J["repeat"] = repeat;
+  J["budget"] = {{"main_faces", big.main_faces}, {"part_faces", big.part_faces}, {"m", big.m}, {"n", big.n},
+                 {"total_ms", big.total}, {"fastest_ms", big.total_min}, {"surface_ms", big.surface},
+                 {"skeleton_ms", big.skeleton}, {"weights_ms", big.weights}, {"carry_ms", b.carry_ms},
+                 {"occluder_ms", b.occluder_ms}, {"dirty_ms", b.dirty_ms}, {"heat_ms", b.heat_ms},
+                 {"region_vertices", b.region_vertices}, {"vertices", big.vertices},
+                 {"dirty_joints", b.dirty_joints.size()}, {"local_ms", b.dirty_ms + b.heat_ms},
+                 {"full_ms", b.full_ms}, {"speedup", b.speedup}, {"max_difference", b.max_difference},
+                 {"mean_difference", b.mean_difference}};
+  J["surface_variants"] = nlohmann::json::array();
+  J["bridge"] = nlohmann::json::array();
+  J["mesh"] = nlohmann::json::array();
   // Where the surface time goes: the same surface merge without some of its steps.
   {
     const test::RiggedTube main = test::body(100, 3.0, -0.15, 100);
@@ -146,6 +163,7 @@ int main(int argc, char** argv) {
         if (!r.ok()) return 1;
       }
       std::printf("| %s | %.2f |\n", name, median(ts));
+      J["surface_variants"].push_back({{"variant", name}, {"ms", median(ts)}});
     }
     std::printf("\n");
   }
@@ -168,6 +186,7 @@ int main(int argc, char** argv) {
     }
     const double ms = median(ts);
     std::printf("| %d | %d | %d | %.3f |\n", m, n, m * n, ms);
+    J["bridge"].push_back({{"m", m}, {"n", n}, {"mn", m * n}, {"ms", ms}});
     out << "bridge," << m << ',' << n << ',' << m * n << ",0," << ms << ",,,,,,\n";
   }
 
@@ -179,9 +198,17 @@ int main(int argc, char** argv) {
     if (!t.ok) return 1;
     std::printf("| %d | %.2f | %.2f | %.2f | %.3f | %.2f | %d |\n", t.main_faces + t.part_faces, t.total, t.total_min, t.surface,
                 t.skeleton, t.weights, t.last.region_vertices);
+    J["mesh"].push_back({{"faces", t.main_faces + t.part_faces}, {"m", t.m}, {"n", t.n}, {"total_ms", t.total},
+                         {"fastest_ms", t.total_min}, {"surface_ms", t.surface}, {"skeleton_ms", t.skeleton},
+                         {"weights_ms", t.weights}, {"region_vertices", t.last.region_vertices}});
     out << "mesh," << t.m << ',' << t.n << ',' << t.m * t.n << ',' << t.main_faces + t.part_faces << ',' << t.total
         << ',' << t.surface << ',' << t.skeleton << ',' << t.weights << ',' << t.last.region_vertices << ",,\n";
   }
   std::printf("\nCSV: %s\n", csv.c_str());
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << J.dump(1) << '\n';
+    if (!f) return std::fprintf(stderr, "bench_merge: cannot write %s\n", json_path.c_str()), 1;
+  }
   return 0;
 }
