@@ -14,3 +14,6 @@ foreach(src ${BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE chimera_bench_support chimera_lib benchmark::benchmark nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE CHIMERA_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 endforeach()
+# scripts/bench builds this and the chimera CLI only, not the test suite.
+list(TRANSFORM BENCH_SOURCES REPLACE ".*/([^/]+)\\.cpp$" "\\1" OUTPUT_VARIABLE BENCH_TARGETS)
+add_custom_target(chimera_benches DEPENDS ${BENCH_TARGETS})

@@ -136,6 +136,13 @@ int main(int argc, char** argv) {
     std::printf("  %-8s %-8s %s: %.3f s, of which the whole-result check (self-intersection) about %.3f s%s\n",
                 c.tool.c_str(), c.label.c_str(), pop[c.a]->name.c_str(), tool_s, check_s,
                 r ? "" : (" (failed: " + r.error().what() + ")").c_str());
+    J["tools"].push_back({{"tool", c.tool}, {"label", c.label}, {"parent", pop[c.a]->name}, {"s", tool_s},
+                          {"check_s", check_s}, {"ok", bool(r)}});
+  }
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    f << J.dump(1) << '\n';
+    if (!f) return std::fprintf(stderr, "bench_evolve: cannot write %s\n", json_path.c_str()), 1;
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <string>
@@ -75,10 +76,12 @@ int main(int argc, char** argv) {
   for (int i = 0; i < levels; ++i) subdivide(m);
   const Clip* c = m.find_clip("Survey");
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();  // all threads: on a shared machine wall time counts other jobs
   FabricateOptions o;
   o.height_mm = 160;  // the Fox's lower legs hold a 2 mm ball from about 150 mm up
   auto r = fabricate_model(m, clip_poses(m, *c, 3), o);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total_cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!r) return std::fprintf(stderr, "fabricate: %s\n", r.error().what().c_str()), 1;
   std::printf("fox x%d: %d triangles, %zu pieces, 3 poses: %.2f s total\n", levels, m.mesh.num_faces(), r->pieces.size(), total);
   for (const auto& [step, s] : r->timings) std::printf("  %-14s %7.3f s  %5.1f%%\n", step.c_str(), s, 100 * s / total);
@@ -99,6 +102,7 @@ int main(int argc, char** argv) {
     j["poses"] = 3;
     j["height_mm"] = o.height_mm;
     j["total_s"] = total;
+    j["total_cpu_s"] = total_cpu;
     j["steps"] = nlohmann::json::array();
     for (const auto& [step, s] : r->timings) j["steps"].push_back({{"step", step}, {"s", s}});
     j["balance"] = nlohmann::json::array();

@@ -73,6 +73,17 @@ def fit_slope(xs, ys):
     return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
 
 
+INGEST_STEPS = ['watertight', 'frame', 'rig', 'weights', 'label', 'segment', 'symmetry', 'check']  # pipeline order
+
+
+def ordered_steps(dicts):
+    """The ingest steps present in any of the dicts, in pipeline order (the JSON's keys are sorted)."""
+    seen = set()
+    for d in dicts:
+        seen.update(k for k in d if k != 'total')
+    return [k for k in INGEST_STEPS if k in seen] + sorted(seen - set(INGEST_STEPS))
+
+
 class Page:
     def __init__(self, res, plots, out):
         self.res, self.plots, self.out = res, plots, out
@@ -115,11 +126,7 @@ def ingest(p):
     if not rows:
         p.add('No results.')
         return
-    steps = []
-    for r in rows:
-        for k in r['report']['seconds']:
-            if k != 'total' and k not in steps:
-                steps.append(k)
+    steps = ordered_steps(r['report']['seconds'] for r in rows)
     p.add('| file | class | triangles in | out | joints | total s | ' + ' | '.join(steps) + ' |',
           '|---|---|---:|---:|---:|---:|' + '---:|' * len(steps))
     for r in rows:
@@ -247,7 +254,8 @@ def merge(p):
     if plt and (br or ms):
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
         if br:
-            a1.loglog([r['mn'] for r in br], [r['ms'] for r in br], 'o-', label='bridge (slope %s)' % fmt(slope_b))
+            bs = sorted(br, key=lambda r: r['mn'])
+            a1.loglog([r['mn'] for r in bs], [r['ms'] for r in bs], 'o-', label='bridge (slope %s)' % fmt(slope_b))
             a1.set_xlabel('m·n (loop vertices)')
             a1.set_ylabel('ms')
             a1.set_title('bridge triangulation vs loop length')
@@ -339,6 +347,16 @@ def evolve(p):
 
 
 # ------------------------------------------------------------------------------------------- fabricate
+def fox_runs(res):
+    """bench_fabricate's runs at every subdivision level measured (fabricate.json, fabricate_xK.json), by size."""
+    runs = {}
+    for path in glob.glob(os.path.join(res, 'fabricate*.json')):
+        f = load(path)
+        if f:
+            runs[f['subdivisions']] = f
+    return [runs[k] for k in sorted(runs)]
+
+
 def fabricate(p):
     f = load(os.path.join(p.res, 'fabricate.json'))
     p.add('Command: `build/bench/bench_fabricate 2 --json FILE` (the ingested Fox, midpoint-subdivided twice, weights',
@@ -359,6 +377,17 @@ def fabricate(p):
         p.add('| %s | %.2f | %.2f | %.2f | %.1f |' % (b['pose'], b['margin_before_mm'], b['margin_after_mm'], b['best_margin_mm'], b['tilt_deg']))
     p.add('', 'Failing poses %d, carved %.0f mm³; smallest clearance between pieces %.2f mm, thinnest wall %.2f mm.' % (
         f['failing_poses'], f['carved_volume_mm3'], f['min_clearance_mm'], f['min_wall_mm']))
+    runs = fox_runs(p.res)
+    if len(runs) > 1:
+        steps = [x['step'] for x in runs[-1]['steps']]
+        p.add('', 'The same against size (the Fox at each subdivision level measured; plotted under [Scaling](#scaling)), seconds:', '',
+              '| subdivisions | triangles | pieces | total (CPU) | ' + ' | '.join(steps) + ' | min balance margin mm |',
+              '|' + '---:|' * (5 + len(steps)))
+        for x in runs:
+            st = {y['step']: y['s'] for y in x['steps']}
+            p.add('| %d | %d | %d | %s (%s) | %s | %s |' % (
+                x['subdivisions'], x['triangles'], x['pieces'], fmt(x['total_s']), fmt(x.get('total_cpu_s')),
+                ' | '.join(fmt(st.get(k), 3) for k in steps), fmt(min((b['margin_after_mm'] for b in x['balance']), default=None))))
     p.summary.append(('fabricate: %dk-triangle Fox, 3 poses' % round(f['triangles'] / 1000), '≤ 20 s for 20k (7)',
                       '%.1f s, %d of %d poses balanced' % (f['total_s'], len(f['balance']) - f['failing_poses'], len(f['balance'])), '#fabricate'))
     if plt:
@@ -390,27 +419,32 @@ def scaling(p):
     rows = s['sizes']
     p.add('One character, %s (%d triangles), decimated (CGAL edge collapse) to the smallest size and Loop-subdivided' % (
         s['character'], s['input_triangles']),
-        '(CGAL) to the others, so each size is the same surface. One run of each stage per size, wall seconds. Merge:',
-        '`merge_part` of the character\'s own head onto itself. Fabricate: three key poses of its automatic walk, only up',
-        'to %d triangles (it would dominate the run above that).' % s['fabricate_max'], '')
-    steps = []
-    for r in rows:
-        for k in r.get('ingest_steps', {}):
-            if k != 'total' and k not in steps:
-                steps.append(k)
+        '(CGAL) to the others, so each size is the same surface. One run of each stage per size, wall seconds (CPU seconds',
+        'of all threads in brackets for the whole stages). Merge: `merge_part` of the character\'s own %s onto itself.' % s.get('merge_part', 'head'),
+        'Fabricate: `fabricate_model` at %.0f mm of the rest pose (its automatic walk as the motion), only up to %d' % (
+            max([r.get('fabricate_height_mm', 0) for r in rows] + [0]), s['fabricate_max']),
+        'triangles (it grows faster than the rest and would dominate the run).', '')
+    steps = ordered_steps(r.get('ingest_steps', {}) for r in rows)
     p.add('| triangles | ingested | joints | ingest total | ' + ' | '.join('ingest: ' + k for k in steps) +
           ' | bone heat | merge | fabricate |', '|' + '---:|' * (7 + len(steps)))
+    def both(r, key):
+        if key not in r:
+            return '–'
+        return '%s (%s)' % (fmt(r[key]), fmt(r.get(key.replace('_s', '_cpu_s'))))
     for r in rows:
         st = r.get('ingest_steps', {})
         p.add('| %d | %s | %s | %s | %s | %s | %s | %s |' % (
-            r['triangles'], r.get('ingested_triangles', '–'), r.get('joints', '–'), fmt(r.get('ingest_s')),
-            ' | '.join(fmt(st.get(k)) for k in steps), fmt(r.get('bone_heat_s')),
-            fmt(r.get('merge_s')) + (' (failed)' if 'merge_error' in r else ''),
-            fmt(r.get('fabricate_s')) + (' (failed)' if 'fabricate_error' in r else '')))
+            r['triangles'], r.get('ingested_triangles', '–'), r.get('joints', '–'), both(r, 'ingest_s'),
+            ' | '.join(fmt(st.get(k)) for k in steps), both(r, 'bone_heat_s'),
+            both(r, 'merge_s') + (' failed' if 'merge_error' in r else ''),
+            both(r, 'fabricate_s') + (' failed' if 'fabricate_error' in r else '')))
     errors = [(r['triangles'], k, r[k]) for r in rows for k in ('ingest_error', 'merge_error', 'fabricate_error', 'bone_heat_error') if k in r]
+    if errors:
+        p.add('', 'Failures (the stage\'s own error; kept out of the fits):', '')
     for t, k, msg in errors:
-        p.add('', '- %d triangles, %s: %s' % (t, k.replace('_error', ''), msg))
-    series = [('ingest total', 'ingest_s', None), ('bone heat', 'bone_heat_s', None), ('merge (own head)', 'merge_s', 'merge_error'),
+        p.add('- %d triangles, %s: %s' % (t, k.replace('_error', ''), msg))
+    series = [('ingest total', 'ingest_s', None), ('bone heat', 'bone_heat_s', None),
+              ('merge (own %s)' % s.get('merge_part', 'head'), 'merge_s', 'merge_error'),
               ('fabricate', 'fabricate_s', 'fabricate_error')]
     series += [('ingest: ' + k, None, k) for k in steps]
     fitted = []
@@ -422,6 +456,9 @@ def scaling(p):
         pts = [q for q in pts if q[1] > 0]
         k = fit_slope([q[0] for q in pts], [q[1] for q in pts])
         fitted.append((name, pts, k))
+    fox = [(x['triangles'], x['total_s']) for x in fox_runs(p.res)]
+    if len(fox) > 1:
+        fitted.insert(4, ('fabricate, Fox (see Fabricate)', fox, fit_slope([q[0] for q in fox], [q[1] for q in fox])))
     p.add('', 'Fitted exponent k of time ∝ triangles^k (least squares on log-log, all sizes measured):', '',
           '| stage | k | sizes |', '|---|---:|---:|')
     for name, pts, k in fitted:
@@ -431,9 +468,12 @@ def scaling(p):
         for i, (name, pts, k) in enumerate(fitted):
             if len(pts) < 2:
                 continue
-            ls = '-' if not name.startswith('ingest: ') else ':'
-            ax.loglog([q[0] for q in pts], [q[1] for q in pts], 'o' + ls, label='%s (k = %s)' % (name, fmt(k)), ms=4)
-        ax.set_xlabel('triangles (%s remeshed)' % s['character'])
+            ls = ':' if name.startswith('ingest: ') else '--' if 'Fox' in name else '-'
+            ax.loglog([q[0] for q in pts], [q[1] for q in pts], ('s' if 'Fox' in name else 'o') + ls,
+                      label='%s (k = %s)' % (name, fmt(k)), ms=4, color='C%d' % (i % 10) if i < 10 else 'k')
+        xs = [r['triangles'] for r in rows]
+        ax.loglog([xs[0], xs[-1]], [0.01, 0.01 * xs[-1] / xs[0]], color='gray', lw=0.8, ls='-.', label='linear (k = 1), for reference')
+        ax.set_xlabel('triangles (%s remeshed; Fox subdivided for fabricate)' % s['character'])
         ax.set_ylabel('wall seconds')
         ax.set_title('cost against triangle count')
         ax.grid(True, which='both', alpha=0.3)
