@@ -445,7 +445,7 @@ def scaling(p):
         p.add('- %d triangles, %s: %s' % (t, k.replace('_error', ''), msg))
     series = [('ingest total', 'ingest_s', None), ('bone heat', 'bone_heat_s', None),
               ('merge (own %s)' % s.get('merge_part', 'head'), 'merge_s', 'merge_error'),
-              ('fabricate', 'fabricate_s', 'fabricate_error')]
+              ('fabricate, %s' % s['character'].split('.')[0], 'fabricate_s', 'fabricate_error')]
     series += [('ingest: ' + k, None, k) for k in steps]
     fitted = []
     for name, key, extra in series:
@@ -464,20 +464,20 @@ def scaling(p):
     for name, pts, k in fitted:
         p.add('| %s | %s | %d |' % (name, fmt(k), len(pts)))
     if plt:
-        fig, ax = plt.subplots(figsize=(8, 5))
+        fig, ax = plt.subplots(figsize=(11, 5))
         for i, (name, pts, k) in enumerate(fitted):
-            if len(pts) < 2:
+            if not pts:
                 continue
             ls = ':' if name.startswith('ingest: ') else '--' if 'Fox' in name else '-'
             ax.loglog([q[0] for q in pts], [q[1] for q in pts], ('s' if 'Fox' in name else 'o') + ls,
-                      label='%s (k = %s)' % (name, fmt(k)), ms=4, color='C%d' % (i % 10) if i < 10 else 'k')
+                      label='%s (k = %s)' % (name, fmt(k)), ms=4, color=plt.cm.tab20(i % 20))
         xs = [r['triangles'] for r in rows]
         ax.loglog([xs[0], xs[-1]], [0.01, 0.01 * xs[-1] / xs[0]], color='gray', lw=0.8, ls='-.', label='linear (k = 1), for reference')
         ax.set_xlabel('triangles (%s remeshed; Fox subdivided for fabricate)' % s['character'])
         ax.set_ylabel('wall seconds')
         ax.set_title('cost against triangle count')
         ax.grid(True, which='both', alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc='upper left', bbox_to_anchor=(1.02, 1.0))
         p.save(fig, 'scaling.png')
         p.plot_link('scaling.png', 'log-log cost of each stage against triangle count')
 
@@ -518,6 +518,10 @@ def main():
           % (' '.join(m.get('load_start', ['?'])), ' '.join(now_load), ', '.join('%s %s' % (k, s['load']) for k, s in p.sections.items())),
           '  with a load above the %s cores, wall times are upper bounds)' % m.get('cores', '?'),
           '- sections ran for %d s in all' % (t1 - t0) + ('' if not loads else ''), '')
+    peak = max(loads + [float(x) for x in m.get('load_start', [])[:1]], default=0.0)
+    if m.get('cores') and peak > 1.5 * m['cores']:
+        p.add('**This run shared the machine** (load average up to %.1f on %d cores): wall times here can be several' % (peak, m['cores']),
+              'times a quiet machine\'s; compare CPU times, or the quiet runs in the history paragraphs.', '')
     if notes.get('intro'):
         p.add(notes['intro'], '')
     p.add('| what | target (issue) | measured | details |', '|---|---|---|---|')
