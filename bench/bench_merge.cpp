@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ struct MergeTiming {
   int main_faces = 0, part_faces = 0, m = 0, n = 0, vertices = 0;
   double total = 0, surface = 0, skeleton = 0, weights = 0;  // medians, ms
   double total_min = 0;
+  double cpu = 0;  // median CPU ms of all threads: on a shared machine wall time counts other jobs
   MergeReport last;
   bool ok = false;
 };
@@ -57,12 +59,14 @@ MergeTiming time_merge(int km, int rings_m, int kp, int rings_p, int repeat, boo
   t.part_faces = part.model.mesh.num_faces();
   t.m = km;
   t.n = kp;
-  std::vector<double> total, surface, skeleton, weights;
+  std::vector<double> total, surface, skeleton, weights, cpu;
   (void)merge_models(main.model, main.loop, part.model, part.loop);  // warm-up: allocator, TBB threads
   for (int i = 0; i < repeat; ++i) {
     const auto t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     auto r = merge_models(main.model, main.loop, part.model, part.loop);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    cpu.push_back(1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC);
     if (!r.ok()) {
       std::fprintf(stderr, "merge failed: %s\n", r.error().what().c_str());
       return t;
@@ -82,6 +86,7 @@ MergeTiming time_merge(int km, int rings_m, int kp, int rings_p, int repeat, boo
   }
   t.total = median(total);
   t.total_min = *std::min_element(total.begin(), total.end());
+  t.cpu = median(cpu);
   t.surface = median(surface);
   t.skeleton = median(skeleton);
   t.weights = median(weights);
@@ -134,7 +139,7 @@ int main(int argc, char** argv) {
 
   J["repeat"] = repeat;
   J["budget"] = {{"main_faces", big.main_faces}, {"part_faces", big.part_faces}, {"m", big.m}, {"n", big.n},
-                 {"total_ms", big.total}, {"fastest_ms", big.total_min}, {"surface_ms", big.surface},
+                 {"total_ms", big.total}, {"fastest_ms", big.total_min}, {"cpu_ms", big.cpu}, {"surface_ms", big.surface},
                  {"skeleton_ms", big.skeleton}, {"weights_ms", big.weights}, {"carry_ms", b.carry_ms},
                  {"occluder_ms", b.occluder_ms}, {"dirty_ms", b.dirty_ms}, {"heat_ms", b.heat_ms},
                  {"region_vertices", b.region_vertices}, {"vertices", big.vertices},
