@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "chimera/animate/survey_motion.hpp"
 #include "chimera/fabricate/fabricate_model.hpp"
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
@@ -63,27 +64,42 @@ void subdivide(RiggedModel& m) {
 
 int main(int argc, char** argv) {
   int levels = 2;
-  std::string json_path;
+  std::string json_path, character = "fox";
+  double height = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--character") && i + 1 < argc) character = argv[++i];
+    else if (!std::strcmp(argv[i], "--height-mm") && i + 1 < argc) height = std::atof(argv[++i]);
     else levels = std::atoi(argv[i]);
   }
-  auto loaded = io::load_model(std::string(CHIMERA_DATA_DIR) + "/fox/Fox.glb");
+  // fox: the Fox with its Survey clip, subdivided `levels` times (2: 15k triangles). cesium_man:
+  // CesiumMan subdivided once (20k triangles, the creature size) and posed by animate's
+  // standing clip (survey_motion), as `chimera animate --survey` does.
+  const bool human = character == "cesium_man";
+  if (!human && character != "fox") return std::fprintf(stderr, "--character fox|cesium_man\n"), 2;
+  if (human && levels == 2) levels = 1;
+  auto loaded = io::load_model(std::string(CHIMERA_DATA_DIR) + (human ? "/cesium_man/CesiumMan.glb" : "/fox/Fox.glb"));
   if (!loaded) return std::fprintf(stderr, "%s\n", loaded.error().what().c_str()), 1;
   auto in = ingest_character(*loaded);
   if (!in) return std::fprintf(stderr, "%s\n", in.error().what().c_str()), 1;
   RiggedModel m = in->model;
   for (int i = 0; i < levels; ++i) subdivide(m);
-  const Clip* c = m.find_clip("Survey");
+  if (human) {
+    auto sv = survey_motion(m);
+    if (!sv) return std::fprintf(stderr, "survey: %s\n", sv.error().what().c_str()), 1;
+    m.clips.insert(m.clips.begin(), std::move(*sv));
+  }
+  const Clip* c = human ? &m.clips.front() : m.find_clip("Survey");
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();  // all threads: on a shared machine wall time counts other jobs
   FabricateOptions o;
-  o.height_mm = 160;  // the Fox's lower legs hold a 2 mm ball from about 150 mm up
+  // The Fox's lower legs hold a 2 mm ball from about 150 mm up, CesiumMan's arms from about 180 mm.
+  o.height_mm = height > 0 ? height : human ? 200 : 160;
   auto r = fabricate_model(m, clip_poses(m, *c, 3), o);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double total_cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!r) return std::fprintf(stderr, "fabricate: %s\n", r.error().what().c_str()), 1;
-  std::printf("fox x%d: %d triangles, %zu pieces, 3 poses: %.2f s total\n", levels, m.mesh.num_faces(), r->pieces.size(), total);
+  std::printf("%s x%d: %d triangles, %zu pieces, 3 poses: %.2f s total\n", character.c_str(), levels, m.mesh.num_faces(), r->pieces.size(), total);
   for (const auto& [step, s] : r->timings) std::printf("  %-14s %7.3f s  %5.1f%%\n", step.c_str(), s, 100 * s / total);
   for (size_t k = 0; k < r->balance.poses.size(); ++k) {
     const auto& p = r->balance.poses[k];
@@ -93,7 +109,7 @@ int main(int argc, char** argv) {
   }
   if (!json_path.empty()) {
     nlohmann::json j;
-    j["character"] = "fox";
+    j["character"] = character;
     j["subdivisions"] = levels;
     j["triangles"] = m.mesh.num_faces();
     j["pieces"] = r->pieces.size();

@@ -350,9 +350,9 @@ def evolve(p):
 
 # ------------------------------------------------------------------------------------------- fabricate
 def fox_runs(res):
-    """bench_fabricate's runs at every subdivision level measured (fabricate.json, fabricate_xK.json), by size."""
+    """bench_fabricate's Fox runs at every subdivision level measured (fabricate_xK.json), by size."""
     runs = {}
-    for path in glob.glob(os.path.join(res, 'fabricate*.json')):
+    for path in glob.glob(os.path.join(res, 'fabricate_x*.json')):
         f = load(path)
         if f:
             runs[f['subdivisions']] = f
@@ -361,9 +361,10 @@ def fox_runs(res):
 
 def fabricate(p):
     f = load(os.path.join(p.res, 'fabricate.json'))
-    p.add('Command: `build/bench/bench_fabricate 2 --json FILE` (the ingested Fox, midpoint-subdivided twice, weights',
-          'interpolated; three key poses of its Survey clip; `fabricate_model` timed whole, steps from',
-          '`FabricationResult::timings`). ' + p.section_line('fabricate'), '')
+    p.add('Command: `build/bench/bench_fabricate --character cesium_man --json FILE` (the ingested CesiumMan,',
+          'midpoint-subdivided once to 20k triangles, weights interpolated; three key poses of the standing clip',
+          'animate makes (`survey_motion`, as `chimera animate --survey`); `fabricate_model` timed whole, booleans',
+          'included, steps from `FabricationResult::timings`). ' + p.section_line('fabricate'), '')
     if not f:
         p.add('No results.')
         return
@@ -390,7 +391,7 @@ def fabricate(p):
             p.add('| %d | %d | %d | %s (%s) | %s | %s |' % (
                 x['subdivisions'], x['triangles'], x['pieces'], fmt(x['total_s']), fmt(x.get('total_cpu_s')),
                 ' | '.join(fmt(st.get(k), 3) for k in steps), fmt(min((b['margin_after_mm'] for b in x['balance']), default=None))))
-    p.summary.append(('fabricate: %dk-triangle Fox, 3 poses' % round(f['triangles'] / 1000), '≤ 20 s for 20k (7)',
+    p.summary.append(('fabricate: %dk-triangle %s, 3 poses' % (round(f['triangles'] / 1000), f.get('character', 'fox')), '≤ 20 s for 20k (7)',
                       '%.1f s, %d of %d poses balanced' % (f['total_s'], len(f['balance']) - f['failing_poses'], len(f['balance'])), '#fabricate'))
     if plt:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.5))
