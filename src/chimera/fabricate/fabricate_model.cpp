@@ -616,6 +616,13 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
                                  3 * fj.site.radius + 4 * d);
       res.min_clearance = std::min(res.min_clearance, fj.clearance);
       res.min_wall = std::min(res.min_wall, fj.wall);
+      // A gap below the clearance prints fused: refuse rather than write a joint that cannot move.
+      const double gap = std::min(fj.clearance, fj.piece_gap);
+      if (gap < d - 1e-6)
+        return internal_error("", "joint " + fj.name + ": the printed gap around its " + to_string(fj.mechanism.type) +
+                                      " is " + fmt("%.3f mm", gap) + ", below the clearance " + fmt("%.2f mm", d) +
+                                      " (the mechanism does not fit between its two pieces); try --joint " + fj.name +
+                                      "=ball|hinge or a larger --height-mm");
     }
     for (const auto& [piece, T] : uncarved) {
       // Void to outer surface (the piece before carving). Voxel corners are the void's extreme

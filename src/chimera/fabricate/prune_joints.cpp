@@ -32,8 +32,16 @@ std::vector<JointDecision> prune_joints(const Skeleton& s, const std::vector<Joi
     if (s.joints[j].parent < 0) set(j, 1, "root: carries the torso piece");
   for (int j = 0; j < n; ++j)
     if (facts[j].user) set(j, 1, "named by the user");
+  // Each critical joint with its own part's reason first (a mirror pair is usually critical on
+  // both sides), then their mirrors that are not.
   for (int j = 0; j < n; ++j)
-    if (facts[j].critical) set(j, 1, "critical: boundary of part " + facts[j].part);
+    if (facts[j].critical && state[j] == 0) {
+      state[j] = 1;
+      d[j].keep = true;
+      d[j].reason = "critical: boundary of part " + facts[j].part;
+    }
+  for (int j = 0; j < n; ++j)
+    if (facts[j].critical) set(facts[j].mirror < 0 ? j : facts[j].mirror, 1, "critical: mirror of " + s.joints[j].name + ", boundary of part " + facts[j].part);
   auto pair_rho = [&](int j) {
     const int m = facts[j].mirror;
     return m >= 0 ? std::max(facts[j].rho, facts[m].rho) : facts[j].rho;
