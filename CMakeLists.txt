@@ -68,6 +68,7 @@ target_compile_definitions(chimera PRIVATE CHIMERA_THREE_DIR="${CMAKE_SOURCE_DIR
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(chimera PRIVATE PkgConfig::HTTPLIB)
 target_compile_definitions(chimera PRIVATE CHIMERA_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+target_compile_definitions(chimera PRIVATE CHIMERA_DATA_DIR="${CMAKE_SOURCE_DIR}/data")  # studio's bundled BVHs
 
 enable_testing()
 add_subdirectory(tests)

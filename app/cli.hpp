@@ -89,6 +89,7 @@ struct ServeArgs {
   std::string host = "127.0.0.1";
   int port = 8080;   // 0: any free port (printed)
   std::string web;   // front end directory; default: the build's web/
+  std::string data;  // bundled BVH motions (DIR/**.bvh); default: $CHIMERA_DATA_DIR, else the build's data/
   int max_upload_mb = 64;
   int workers = 1;
   bool json = false;

@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
   cs->add_option("--port", serve.port, "TCP port; 0 picks a free one")->check(CLI::Range(0, 65535));
   cs->add_option("--host", serve.host, "Address to bind (default loopback; the studio has no authentication)");
   cs->add_option("--web", serve.web, "Front end directory (default: the build's web/)");
+  cs->add_option("--data", serve.data, "Directory whose **.bvh motions the creature view offers (default: $CHIMERA_DATA_DIR, else the build's data/)");
   cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
   cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
   cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");

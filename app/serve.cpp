@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "server/animate_api.hpp"
 #include "server/studio.hpp"
 
 namespace chimera::app {
@@ -24,6 +25,7 @@ int run_serve(const ServeArgs& a) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   o.web = studio::find_web_dir(a.web, exe);
+  o.data = studio::find_data_dir(a.data);
   if (o.web.empty())
     return report(Error{ErrorKind::BadInput, a.web.empty() ? std::string("web") : a.web,
                         "no studio front end found (index.html); use --web DIR"});

@@ -390,4 +390,15 @@ ApiReply EvolutionApi::get_file(const std::string& run, const std::string& leaf,
   return r;
 }
 
+ApiReply EvolutionApi::current_shape_glb(int id, const std::string& raw_target, std::string* name) {
+  const std::string run = current_run();
+  if (run.empty()) return error(409, "no evolution yet: no suggestion " + std::to_string(id));
+  ApiReply r = get_file(run, std::to_string(id) + ".glb", raw_target);
+  if (r.file.empty() || !name) return r;
+  if (auto st = read_evolve_state(runs_ / run))
+    for (const auto& rec : st->records)
+      if (rec.id == id) *name = rec.name;
+  return r;
+}
+
 }  // namespace chimera::studio

@@ -44,6 +44,10 @@ class EvolutionApi {
   std::optional<ApiReply> handle(const std::string& method, const std::vector<std::string>& seg,
                                  const std::string& raw_target, const std::string& body);
 
+  // The glb of shape `id` of the current run (the reply's file) and, in *name, the shape's name;
+  // otherwise an error reply: 409 with no run, 404 for a shape the run does not have.
+  ApiReply current_shape_glb(int id, const std::string& raw_target, std::string* name);
+
  private:
   ApiReply post_evolve(const std::string& body);
   ApiReply get_evolution();

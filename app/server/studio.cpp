@@ -30,6 +30,7 @@
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
+#include "animate_api.hpp"
 #include "fabricate_job.hpp"
 #include "evolve_api.hpp"
 #include "jobs.hpp"
@@ -128,6 +129,7 @@ struct Studio {
   std::mutex cache_mu;
   std::map<std::string, std::pair<std::string, json>> model_cache;  // name -> (glb hash, labels/clips)
   std::unique_ptr<EvolutionApi> evolution;  // before jobs: its jobs use it until jobs is gone
+  std::unique_ptr<AnimateApi> animate;
   std::unique_ptr<JobManager> jobs;
 
   // ---- responses -------------------------------------------------------------------------
@@ -476,6 +478,23 @@ struct Studio {
     send_json(res, 202, {{"job", id}, {"url", "/api/jobs/" + id}});
   }
 
+  // POST /api/bvh: a motion for the creature view, multipart (field "file") or a raw body with
+  // ?filename=; the same size limit as every upload, checked by AnimateApi with io::load_model.
+  void post_bvh(const httplib::Request& req, httplib::Response& res) {
+    std::string given, content;
+    if (req.is_multipart_form_data()) {
+      if (!req.has_file("file")) return send_error(res, 400, "multipart upload needs a \"file\" field");
+      const auto f = req.get_file_value("file");
+      given = f.filename;
+      content = f.content;
+    } else {
+      given = req.get_param_value("filename");
+      content = req.body;
+    }
+    if (given.empty()) return send_error(res, 400, "upload needs a file name (multipart \"file\" field or ?filename=)");
+    send_reply(res, animate->upload_bvh(sanitize_filename(given), given, content));
+  }
+
   // ---- fabrication -------------------------------------------------------------------------
   // POST /api/fabricate: checked here against the entry's model, run as a "fabricate" job whose
   // files go to DIR/studio/fabrication/ID/.
@@ -627,7 +646,7 @@ struct Studio {
                         {"version", "0.1.0"},
                         {"repo", repo_dir.filename().string()},
                         {"max_upload_bytes", opt.max_upload_bytes},
-                        {"job_kinds", {"ingest", "evolve", "fabricate"}},
+                        {"job_kinds", {"ingest", "evolve", "fabricate", "animate"}},
                         {"views", {"repository", "evolution", "creature", "fabricate"}}});
     }
     if (n == 2 && seg[1] == "repo") {
@@ -668,6 +687,9 @@ struct Studio {
       if (m != "POST") return method_not_allowed("POST");
       return cancel_job(res, seg[2]);
     }
+    if (n == 2 && seg[1] == "bvh" && m == "POST") return post_bvh(req, res);
+    if (animate)
+      if (auto r = animate->handle(m, seg, req.target, req.body)) return send_reply(res, *r);
     if (evolution)
       if (auto r = evolution->handle(m, seg, req.target, req.body)) return send_reply(res, *r);
     send_error(res, 404, "no API endpoint " + path);
@@ -708,6 +730,8 @@ Status run_studio(const StudioOptions& opts) {
 
   st.jobs = std::make_unique<JobManager>(st.studio_dir / "jobs", opts.workers);
   st.evolution = std::make_unique<EvolutionApi>(st.studio_dir, *st.jobs, st.repo_mu, *st.repository);
+  st.animate = std::make_unique<AnimateApi>(st.studio_dir, st.repo_dir, opts.data, *st.jobs, st.repo_mu,
+                                            *st.repository, *st.evolution);
 
   httplib::Server svr;
   svr.set_payload_max_length(opts.max_upload_bytes);

@@ -15,6 +15,7 @@ namespace chimera::studio {
 struct StudioOptions {
   std::filesystem::path repo;  // repository directory, created when missing
   std::filesystem::path web;   // directory with index.html, js/, css/ and node_modules/three
+  std::filesystem::path data;  // bundled motions (data/**.bvh) the creature view offers; may be missing
   std::string host = "127.0.0.1";  // loopback: the studio has no authentication
   int port = 8080;                 // 0: any free port
   // Larger than every bundled character (the biggest glb is ~10 MB) with room for scanned meshes;

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What `chimera animate` and the studio's animate job share: the clip a request asks for (its
+// sources' motion carried over, a BVH retargeted, a gait, a wing flap, a survey, or the automatic
+// choice), put first among the model's clips under a name no other clip has, and the JSON that
+// describes it.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "chimera/core/animation.hpp"
+#include "chimera/core/model.hpp"
+#include "chimera/core/status.hpp"
+#include "cli.hpp"
+
+namespace chimera::app {
+
+struct Animation {
+  Clip clip;
+  std::string mode;  // clip, bvh, walk, trot, flap, survey, carry, or the automatic choice's mode
+  nlohmann::json info = nlohmann::json::object();  // mode-specific: legs and period, sources, mapped joints
+};
+
+// At most one of a.clip, a.bvh, a.gait, a.flap and a.survey; a.gait is walk or trot. Errors name a.in.
+Status check_animate_choice(const AnimateArgs& a);
+
+// The clip `a` asks for on the rigged model m (a.in is its file name in errors; a.bvh is loaded
+// from disk and named in retargeting errors). Depends on m's skeleton and clips only, not its mesh.
+Result<Animation> compute_animation(const RiggedModel& m, const AnimateArgs& a);
+
+// Puts c first in m.clips (viewers play the first), renamed NAME.1, NAME.2, ... when m already has
+// a clip of its name. Returns the name it got.
+std::string add_clip_first(RiggedModel& m, Clip c);
+
+// {mode, clip, duration_s, channels, keys, clips} plus the animation's info; clip is the name
+// add_clip_first gave, m the model after it.
+nlohmann::json animation_json(const Animation& a, const std::string& clip, const RiggedModel& m);
+
+}  // namespace chimera::app
