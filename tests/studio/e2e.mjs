@@ -3,7 +3,8 @@
 // web/package-lock.json). Starts `chimera serve` on a free loopback port over a repository of three
 // bundled characters, adds a fourth through the upload form, checks that the four thumbnails
 // render (pixel variance of screenshots), picks them (and that the pick survives a reload), evolves
-// twice (12 non-blank suggestions, two selected, the lineage of generation 2), opens a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes).
+// twice (12 non-blank suggestions, two selected, the lineage of generation 2), opens a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes),
+// switches the Fox to a trot (an animate job; the new clip appears and plays).
 //
 // usage: node e2e.mjs --exe CHIMERA --data DATA_DIR --web WEB_DIR --out ARTIFACT_DIR [--browser PATH]
 // Prints one JSON line with what it measured; exit 0 when every check passed.
@@ -223,6 +224,30 @@ try {
   const partsDiff = await pngStats(page, skel, parts);
   check('parts colour the surface', partsDiff.changed > 0.01, partsDiff);
   await page.screenshot({ path: path.join(args.out, 'studio_creature_parts.png') });
+  // Motion: a trot as an animate job; the new glb replaces the Fox and its clip plays first.
+  const motionT0 = Date.now();
+  await page.uncheck('#toggle-parts');
+  await page.uncheck('#toggle-skeleton');
+  const bvhOptions = await page.locator('#motion-bvh option').count();
+  await page.click('button[data-motion="trot"]');
+  await page.waitForSelector('#motion[data-state="done"], #motion[data-state="failed"]', { timeout: 60000 });
+  const motion = await page.evaluate(() => ({
+    state: document.querySelector('#motion').dataset.state, msg: document.querySelector('#motion-msg').textContent,
+    first: document.querySelector('#clip-buttons button[data-clip="0"]')?.textContent,
+    playing: document.querySelector('#creature-canvas').dataset.clip,
+    download: document.querySelector('#motion-download').getAttribute('href') || '',
+  }));
+  check('motion: trot job done, its clip first and playing', motion.state === 'done' && motion.first === 'trot' &&
+        motion.playing === '0' && /^\/api\/animation\/[0-9a-f]{16}\/Fox\.glb$/.test(motion.download) && bvhOptions >= 2,
+  { ...motion, bvhOptions });
+  await page.waitForTimeout(300);
+  const t1 = await canvas.screenshot();
+  await page.waitForTimeout(300);
+  const t2 = await canvas.screenshot();
+  const trot = await pngStats(page, t1, t2);
+  check('motion: the trot plays (frames differ)', trot.changed > 0.002, trot);
+  await page.screenshot({ path: path.join(args.out, 'studio_creature_motion.png') });
+  report.motion_seconds = (Date.now() - motionT0) / 1000;
 
   report.fabricate = await (await import('./e2e_fabricate.mjs')).fabricateSteps(page, url, { check, out: args.out, scratch, docs: args.docs || null });
   check('no page errors', errors.length === 0, { errors });

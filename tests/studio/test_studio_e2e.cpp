@@ -66,7 +66,8 @@ TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
   for (const char* n : {"thumbnails non-blank", "pick survives a reload", "clip plays (frames differ)", "skeleton shows",
                         "parts colour the surface", "no foreign requests", "12 suggestions", "suggestions non-blank",
                         "selection survives a reload", "lineage: generation 2 descends from the two selected",
-                        "lineage tree shows 2 generations", "suggestion opens as a creature"})
+                        "lineage tree shows 2 generations", "suggestion opens as a creature",
+                        "motion: trot job done, its clip first and playing", "motion: the trot plays (frames differ)"})
     EXPECT_TRUE(names.count(n)) << "missing check: " << n << "\n" << report.dump(1);
   for (const char* n : {"derived type follows the pins", "dragging moves the pin", "fabricate job done",
                         "3MF is a zip with a 3D model", "3MF shells are closed, oriented, with volume"})
