@@ -307,3 +307,36 @@ TEST_F(StudioAnimateApi, CancelLeavesNoFiles) {
   ASSERT_EQ(wait_job(done)["state"], "done");
   EXPECT_EQ(client().Post(("/api/jobs/" + done + "/cancel").c_str(), "", "application/json")->status, 409);
 }
+
+TEST_F(StudioAnimateApi, SuggestionOfTheCurrentRunGetsAMotion) {
+  const std::string run = start({{"from", {"Fox", "CesiumMan"}}, {"count", 2}, {"seed", 3}}, "/api/evolve");
+  ASSERT_FALSE(run.empty());
+  const json ej = wait_job(run, 600);
+  ASSERT_EQ(ej["state"], "done") << ej.dump();
+  const json evo = get_json("/api/evolution");
+  ASSERT_FALSE(evo["suggestions"].empty()) << evo.dump();
+  const json& s = evo["suggestions"][0];
+  const int sid = s["id"];
+  EXPECT_EQ(post(json{{"evo", 999999}, {"mode", "survey"}}.dump())->status, 404);
+  // The id may come as a number or as the digits of the creature view's route.
+  const std::string id = start({{"evo", std::to_string(sid)}, {"mode", "survey"}});
+  ASSERT_FALSE(id.empty());
+  const json job = wait_job(id);
+  ASSERT_EQ(job["state"], "done") << job.dump();
+  EXPECT_EQ(job["params"]["evo"], sid);
+  EXPECT_EQ(job["result"]["source"]["evo"], sid);
+  const std::string file = job["result"]["file"];
+  auto m = fetch_model(job["result"]["glb"], repo() / "studio" / "animation" / id / file);
+  ASSERT_TRUE(m) << m.error().what();
+  EXPECT_EQ(m->clips.front().name, "survey");
+  // The suggestion itself is unchanged: its clips are the new file's after the first.
+  auto r = client().Get(s["glb"].get<std::string>().c_str());
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  const fs::path orig = *dir_ / "suggestion.glb";
+  std::ofstream(orig, std::ios::binary) << r->body;
+  auto o = chimera::io::load_model(orig);
+  ASSERT_TRUE(o);
+  ASSERT_EQ(m->clips.size(), o->clips.size() + 1);
+  EXPECT_EQ(m->mesh.F.rows(), o->mesh.F.rows());
+}
