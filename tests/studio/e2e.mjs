@@ -164,10 +164,23 @@ try {
   await page.reload();
   await page.waitForFunction(() => document.querySelectorAll('#evolve-grid .card.selected').length === 2, null, { timeout: 60000 });
   check('selection survives a reload', true);
+  // The job may finish before a poll would see its progress bar, so record the bar and the Cancel
+  // button being shown as it happens.
+  await page.evaluate(() => {
+    window.__evolveShown = { bar: false, cancel: false };
+    const watch = (id, key) => {
+      const e = document.getElementById(id);
+      const look = () => { if (e && !e.hidden) window.__evolveShown[key] = true; };
+      new MutationObserver(look).observe(e, { attributes: true });
+    };
+    watch('evolve-progress', 'bar');
+    watch('evolve-cancel', 'cancel');
+  });
   t0 = Date.now();
   await page.click('#evolve-go', { timeout: 120000 });
-  await page.waitForSelector('#evolve-cancel:not([hidden])', { timeout: 10000 });
-  check('evolve shows progress and cancel', await page.$eval('#evolve-progress', (b) => !b.hidden));
+  await page.waitForFunction(() => window.__evolveShown.bar && window.__evolveShown.cancel, null, { timeout: 60000 })
+    .catch(() => {});
+  check('evolve shows progress and cancel', await page.evaluate(() => window.__evolveShown.bar && window.__evolveShown.cancel));
   await evolved(2);
   report.evolve_seconds.push((Date.now() - t0) / 1000);
   const evo2 = await page.evaluate(() => fetch('/api/evolution').then((r) => r.json()));
