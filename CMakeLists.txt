@@ -25,6 +25,10 @@ if(CHIMERA_SANITIZE)
   endif()
   add_compile_options(-fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${_san})
+  # -O2 kept: with clang and ASan, -O1 compiled the heaviest CGAL unit (alpha_wrap_cgal.cpp) in
+  # 488 s against 498 s at -O2 (the front end dominates), and -O2 runs the tests faster.
+  # Line tables only: file:line in every report at a fraction of -g's cost.
+  add_compile_options($<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all bootstrap configure build test demo bench clean
+.PHONY: all bootstrap configure build test demo bench clean sanitize fuzz
 
 all: build
 
@@ -26,6 +26,18 @@ demo: build
 
 bench: build
 	scripts/bench $(BUILD)
+
+# Hardening (docs/HARDENING.md; CI runs both after `make test`): the suite built with clang,
+# ASan+UBSan in $(SAN_BUILD) and run clean; then every libFuzzer target of that same build for
+# FUZZ_SECONDS each.
+SAN_BUILD    ?= build-asan
+FUZZ_SECONDS ?= 60
+
+sanitize: bootstrap
+	JOBS=$(JOBS) CHIMERA_SANITIZE_BUILD=$(SAN_BUILD) scripts/sanitize
+
+fuzz: bootstrap
+	JOBS=$(JOBS) CHIMERA_SANITIZE_BUILD=$(SAN_BUILD) CHIMERA_FUZZ_BUILD=$(SAN_BUILD) scripts/fuzz $(FUZZ_SECONDS)
 
 clean:
 	rm -rf $(BUILD) out
