@@ -87,11 +87,9 @@ UpAxisGuess guess_up_axis(const MatrixX3d& V, const MatrixX3i& F) {
   const Box box = bounding_box(V);
   const MatrixX3d N = face_normals(V, F);
   std::array<double, 6> score{};
-  double total = 0;
   for (int f = 0; f < F.rows(); ++f) {
     const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
     const double area = 0.5 * (q - p).cross(r - p).norm();
-    total += area;
     const Eigen::Vector3d c = (p + q + r) / 3.0;
     for (int axis = 0; axis < 3; ++axis) {
       const double ext = box.size()[axis];
