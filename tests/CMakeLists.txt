@@ -2,6 +2,11 @@
 include(GoogleTest)
 set(CHIMERA_TEST_DATA ${CMAKE_SOURCE_DIR}/data)
 set(CHIMERA_TEST_DIR ${CMAKE_SOURCE_DIR}/tests)
+# ASan+UBSan builds (scripts/sanitize) run the suite several times slower.
+set(CHIMERA_TEST_TIMEOUT 600)
+if(CHIMERA_SANITIZE)
+  set(CHIMERA_TEST_TIMEOUT 1800)
+endif()
 
 file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(stage ${STAGES})
@@ -17,7 +22,7 @@ foreach(stage ${STAGES})
         CHIMERA_EXE="$<TARGET_FILE:chimera>")
       add_dependencies(${t} chimera)
       gtest_discover_tests(${t} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
-        PROPERTIES TIMEOUT 600)
+        PROPERTIES TIMEOUT ${CHIMERA_TEST_TIMEOUT})
     endif()
   endif()
 endforeach()
