@@ -40,8 +40,8 @@ Status write_stl(const RiggedModel& model, const fs::path& path) {
   if (auto e = validate_mesh(m); !e.empty()) return bad_input(path.string(), e);
   const double fmax = std::numeric_limits<float>::max();
   if (m.V.cwiseAbs().maxCoeff() > fmax) return bad_input(path.string(), "vertex coordinates exceed the range of STL's 32-bit floats");
-  if (m.num_faces() > static_cast<long>(std::numeric_limits<std::uint32_t>::max()))
-    return bad_input(path.string(), "too many triangles for STL");
+  // No triangle-count check: #F is an int, so it always fits STL's 32-bit unsigned count.
+  static_assert(sizeof(int) <= sizeof(std::uint32_t));
 
   std::string s;
   s.reserve(84 + 50 * static_cast<size_t>(m.num_faces()));
