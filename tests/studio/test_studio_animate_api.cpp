@@ -12,6 +12,7 @@
 #include "../cli/process.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
+#include "studio_client.hpp"
 #include "studio_server.hpp"
 
 // Last: its system headers' macros clash with Eigen's templates (pulled in by the chimera headers).
@@ -65,24 +66,11 @@ class StudioAnimateApi : public ::testing::Test {
     ASSERT_TRUE(server_->ok()) << "chimera serve did not start";
   }
   static fs::path repo() { return *dir_ / "repo"; }
-  httplib::Client client() const {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(120, 0);
-    return c;
-  }
-  json get_json(const std::string& path) {
-    auto r = client().Get(path.c_str());
-    return r ? json::parse(r->body, nullptr, false) : json();
-  }
+  httplib::Client client() const { return chimera::test::studio_client(server_->port(), 120); }
+  json get_json(const std::string& path) { return chimera::test::studio_get_json(server_->port(), path); }
   httplib::Result post(const std::string& body) { return client().Post("/api/animate", body, "application/json"); }
   json wait_job(const std::string& id, double timeout_s = 300) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (;;) {
-      json j = get_json("/api/jobs/" + id);
-      if (!j.is_object() || (j["state"] != "queued" && j["state"] != "running")) return j;
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return j;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    return chimera::test::studio_wait_job(server_->port(), id, timeout_s);
   }
   std::string start(const json& body, const std::string& path = "/api/animate") {
     auto r = client().Post(path.c_str(), body.dump(), "application/json");

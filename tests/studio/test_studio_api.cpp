@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "../cli/process.hpp"
+#include "studio_client.hpp"
 #include "studio_server.hpp"
 
 // Last: its system headers' macros clash with Eigen's templates (pulled in by the chimera headers).
@@ -61,29 +62,15 @@ class StudioApi : public ::testing::Test {
     server_ = std::make_unique<StudioProcess>(repo_, web_, extra);
     ASSERT_TRUE(server_->ok()) << "chimera serve did not start";
   }
-  httplib::Client client() const {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(60, 0);
-    return c;
-  }
-  json get_json(const std::string& path) {
-    auto r = client().Get(path.c_str());
-    if (!r) return json();
-    return json::parse(r->body, nullptr, false);
-  }
+  httplib::Client client() const { return chimera::test::studio_client(server_->port(), 60); }
+  json get_json(const std::string& path) { return chimera::test::studio_get_json(server_->port(), path); }
   int entries() {
     const json j = get_json("/api/repo");
     return j.is_object() ? j.value("count", -1) : -1;
   }
   // Polls a job until it has finished.
   json wait_job(const std::string& id, double timeout_s = 120) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (;;) {
-      json j = get_json("/api/jobs/" + id);
-      if (!j.is_object() || (j["state"] != "queued" && j["state"] != "running")) return j;
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return j;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
+    return chimera::test::studio_wait_job(server_->port(), id, timeout_s);
   }
   httplib::Result upload(const fs::path& file, const std::string& as = "") {
     httplib::MultipartFormDataItems items = {

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "../cli/process.hpp"
+#include "studio_client.hpp"
 #include "studio_server.hpp"
 
 // Last: its system headers' macros clash with Eigen's templates (pulled in by the chimera headers).
@@ -50,26 +51,13 @@ class StudioFabricateApi : public ::testing::Test {
     ASSERT_TRUE(server_->ok()) << "chimera serve did not start";
   }
   static fs::path repo() { return *dir_ / "repo"; }
-  httplib::Client client() const {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(120, 0);
-    return c;
-  }
-  json get_json(const std::string& path) {
-    auto r = client().Get(path.c_str());
-    return r ? json::parse(r->body, nullptr, false) : json();
-  }
+  httplib::Client client() const { return chimera::test::studio_client(server_->port(), 120); }
+  json get_json(const std::string& path) { return chimera::test::studio_get_json(server_->port(), path); }
   httplib::Result post(const std::string& body) {
     return client().Post("/api/fabricate", body, "application/json");
   }
   json wait_job(const std::string& id, double timeout_s = 300) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (;;) {
-      json j = get_json("/api/jobs/" + id);
-      if (!j.is_object() || (j["state"] != "queued" && j["state"] != "running")) return j;
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return j;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
+    return chimera::test::studio_wait_job(server_->port(), id, timeout_s);
   }
   // Starts a fabrication; the job id, or "" with a test failure.
   std::string start(const json& body) {

@@ -2,7 +2,9 @@
 // Booleans by CGAL corefinement; CGAL stays inside this translation unit.
 // GCC 12 reports a false -Wmaybe-uninitialized inside CGAL's self-intersection test with the exact
 // kernel (an inlined lazy functor); it is CGAL's code, so it is silenced for this file only.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning group
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
