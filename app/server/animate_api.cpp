@@ -25,26 +25,11 @@ using nlohmann::json;
 
 namespace {
 
-ApiReply error(int status, const std::string& message) {
-  return {status, {{"error", message}, {"status", status}}, {}, {}};
-}
-
-ApiReply not_allowed(const std::string& method, const std::string& path, const std::string& allow) {
-  ApiReply r = error(405, method + " is not allowed on " + path + " (use " + allow + ")");
-  r.allow = allow;
-  return r;
-}
+using api::error;
+using api::not_allowed;
 
 const std::set<std::string> kModes = {"walk", "trot", "flap", "survey", "bvh"};
 
-std::string token() {
-  static std::mutex mu;
-  static std::mt19937_64 rng{std::random_device{}()};
-  std::lock_guard<std::mutex> lock(mu);
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(rng()));
-  return buf;
-}
 
 // A shape's name as a file name (entry names already are).
 std::string file_stem(const std::string& name) {
@@ -316,7 +301,7 @@ ApiReply AnimateApi::upload_bvh(const std::string& filename, const std::string& 
   fs::create_directories(bvh_dir_, ec);
   // The loader picks the format by extension, so the file is validated under a .bvh name that
   // the listing skips (a leading dot).
-  const fs::path tmp = bvh_dir_ / (".upload-" + token() + ".bvh");
+  const fs::path tmp = bvh_dir_ / (".upload-" + api::random_token() + ".bvh");
   if (Status s = write_file_atomic(tmp, content); !s) return error(500, "cannot store the upload: " + s.error().message);
   auto b = io::load_model(tmp);
   if (!b || b->clips.empty() || b->clips.front().channels.empty()) {

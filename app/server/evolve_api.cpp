@@ -27,23 +27,9 @@ namespace {
 constexpr int kMaxCount = 48;
 constexpr int kMaxGenerations = 10;
 
-ApiReply error(int status, const std::string& message) {
-  return {status, {{"error", message}, {"status", status}}, {}, {}};
-}
-ApiReply not_allowed(const std::string& method, const std::string& path, const std::string& allow) {
-  ApiReply r = error(405, method + " is not allowed on " + path + " (use " + allow + ")");
-  r.allow = allow;
-  return r;
-}
+using api::error;
+using api::not_allowed;
 
-std::string new_run_id() {
-  static std::mutex mu;
-  static std::mt19937_64 rng{std::random_device{}()};
-  std::lock_guard<std::mutex> lock(mu);
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(rng()));
-  return buf;
-}
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -206,7 +192,7 @@ ApiReply EvolutionApi::post_evolve(const std::string& text) {
       return error(400, "\"generations\" must be from 1 to " + std::to_string(kMaxGenerations));
     gens = b["generations"];
   }
-  const std::string run = new_run_id();
+  const std::string run = api::random_token();
   if (from) {
     if (b.contains("run")) return error(400, "\"run\" is for a continue (with \"select\")");
     const json& names = b["from"];

@@ -23,16 +23,12 @@ namespace chimera::repo {
 class Repository;
 }
 
+#include "api_reply.hpp"
+
 namespace chimera::studio {
 
 class JobManager;
 
-struct ApiReply {
-  int status = 200;
-  nlohmann::json body;          // the JSON answer (errors: {"error", "status"})
-  std::filesystem::path file;   // when set: send this file instead (a glb or png of a run)
-  std::string allow;            // for 405: the allowed methods
-};
 
 class EvolutionApi {
  public:

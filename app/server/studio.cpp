@@ -89,14 +89,7 @@ const char* content_type(const fs::path& p) {
   return "application/octet-stream";
 }
 
-std::string random_token() {
-  static std::mutex mu;
-  static std::mt19937_64 rng{std::random_device{}()};
-  std::lock_guard<std::mutex> lock(mu);
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(rng()));
-  return buf;
-}
+using api::random_token;
 
 // The last component of a client-given file name (browsers send a bare name, curl may send a
 // path with either separator), made safe as a file name.
