@@ -368,12 +368,11 @@ struct Studio {
     return std::optional<CharacterClass>{*c};
   }
 
-  // POST /api/upload: multipart (field "file") or a raw body with ?filename=. Optional ?name=,
-  // ?class=, and ?defer=1 to store and validate without starting the ingest.
-  void post_upload(const httplib::Request& req, httplib::Response& res) {
-    std::string given, content;
+  // The uploaded file's client-given name and bytes, from multipart (field "file") or a raw body
+  // with ?filename=; false after answering 400 when either is missing.
+  bool upload_body(const httplib::Request& req, httplib::Response& res, std::string& given, std::string& content) {
     if (req.is_multipart_form_data()) {
-      if (!req.has_file("file")) return send_error(res, 400, "multipart upload needs a \"file\" field");
+      if (!req.has_file("file")) return send_error(res, 400, "multipart upload needs a \"file\" field"), false;
       const auto f = req.get_file_value("file");
       given = f.filename;
       content = f.content;
@@ -381,7 +380,15 @@ struct Studio {
       given = req.get_param_value("filename");
       content = req.body;
     }
-    if (given.empty()) return send_error(res, 400, "upload needs a file name (multipart \"file\" field or ?filename=)");
+    if (given.empty()) return send_error(res, 400, "upload needs a file name (multipart \"file\" field or ?filename=)"), false;
+    return true;
+  }
+
+  // POST /api/upload: multipart (field "file") or a raw body with ?filename=. Optional ?name=,
+  // ?class=, and ?defer=1 to store and validate without starting the ingest.
+  void post_upload(const httplib::Request& req, httplib::Response& res) {
+    std::string given, content;
+    if (!upload_body(req, res, given, content)) return;
     const std::string filename = sanitize_filename(given);
     const std::string ext = lower_extension(filename);
     if (filename.empty() || !kUploadFormats.count(ext))
@@ -475,16 +482,7 @@ struct Studio {
   // ?filename=; the same size limit as every upload, checked by AnimateApi with io::load_model.
   void post_bvh(const httplib::Request& req, httplib::Response& res) {
     std::string given, content;
-    if (req.is_multipart_form_data()) {
-      if (!req.has_file("file")) return send_error(res, 400, "multipart upload needs a \"file\" field");
-      const auto f = req.get_file_value("file");
-      given = f.filename;
-      content = f.content;
-    } else {
-      given = req.get_param_value("filename");
-      content = req.body;
-    }
-    if (given.empty()) return send_error(res, 400, "upload needs a file name (multipart \"file\" field or ?filename=)");
+    if (!upload_body(req, res, given, content)) return;
     send_reply(res, animate->upload_bvh(sanitize_filename(given), given, content));
   }
 
