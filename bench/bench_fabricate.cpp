@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Fabricate stage timing: the ingested Fox, midpoint-subdivided to ~15k or ~62k triangles (weights
-// interpolated), three key poses of its Survey clip; prints each step's seconds and share.
-// Usage: bench_fabricate [subdivisions=2] [--json FILE]  (the JSON adds the balance margins per pose)
+// Fabricate stage timing: the ingested Fox (three key poses of its Survey clip) or CesiumMan (of
+// animate's standing clip), midpoint-subdivided (weights interpolated); prints each step's seconds
+// and share.
+// Usage: bench_fabricate [SUBDIVISIONS] [--character fox|cesium_man] [--height-mm H] [--json FILE]
+//   SUBDIVISIONS: default 2 for the Fox (15k triangles), 1 for CesiumMan (20k). The JSON adds the
+//   balance margins per pose.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,7 +66,7 @@ void subdivide(RiggedModel& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int levels = 2;
+  int levels = -1;  // default per character, below
   std::string json_path, character = "fox";
   double height = 0;
   for (int i = 1; i < argc; ++i) {
@@ -77,7 +80,7 @@ int main(int argc, char** argv) {
   // standing clip (survey_motion), as `chimera animate --survey` does.
   const bool human = character == "cesium_man";
   if (!human && character != "fox") return std::fprintf(stderr, "--character fox|cesium_man\n"), 2;
-  if (human && levels == 2) levels = 1;
+  if (levels < 0) levels = human ? 1 : 2;
   auto loaded = io::load_model(std::string(CHIMERA_DATA_DIR) + (human ? "/cesium_man/CesiumMan.glb" : "/fox/Fox.glb"));
   if (!loaded) return std::fprintf(stderr, "%s\n", loaded.error().what().c_str()), 1;
   auto in = ingest_character(*loaded);
