@@ -135,8 +135,6 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
     int piece = 0;
     Box box;
     Eigen::Vector3i dims = Eigen::Vector3i::Zero();
-    Eigen::Vector3d centre(int i, int j, int k) const { return box.min + h_ * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5); }
-    double h_ = 1;
   };
   std::vector<Grid> grids;
   struct Cand {
@@ -152,7 +150,6 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
     Grid g;
     g.piece = static_cast<int>(p);
     g.box = bounding_box(torso.V);
-    g.h_ = h;
     const Box& box = g.box;
     g.dims = ((box.size() / h).array().ceil().cast<int>() + 1).matrix();
     const Eigen::Vector3i dims = g.dims;
@@ -202,7 +199,7 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
         }
         std::sort(ys.begin(), ys.end());
         for (int j = 0; j < dims.y(); ++j) {
-          const Eigen::Vector3d q = g.centre(i, j, k);
+          const Eigen::Vector3d q = box.min + h * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
           const auto above = std::upper_bound(ys.begin(), ys.end(), q.y()) - ys.begin();
           if (above % 2 == 0) continue;
           if (std::sqrt(index.nearest(q).second) < need) continue;
