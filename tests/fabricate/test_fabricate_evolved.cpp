@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../cli/process.hpp"
+#include "../shared/made_once.hpp"
 #include "solid_checks.hpp"
 
 using chimera::Mesh;
@@ -41,32 +42,40 @@ json read_json(const fs::path& p) {
 }
 
 struct Evolved {
-  ScratchDir dir;
+  ScratchDir dir;  // this test's own outputs
   fs::path run_dir;
   json lineage;
   std::string error;
 };
 
-// The repository and one generation, made once for the whole file.
+const char* const kInputs[] = {"cesium_man/CesiumMan.glb", "fox/Fox.glb", "frankie/Frankie.iqm", "dino/dino.off"};
+
+// The repository and one generation, made once for every test of this file (each runs in its own
+// process under ctest) and kept in the build directory until chimera or an input changes.
 void make_evolved(Evolved& x) {
-  {
-    const fs::path repo = x.dir / "repo";
-    const RunResult in = run({kExe, "ingest", (kData / "cesium_man/CesiumMan.glb").string(), (kData / "fox/Fox.glb").string(),
-                              (kData / "frankie/Frankie.iqm").string(), (kData / "dino/dino.off").string(), "--repo",
-                              repo.string(), "--quiet"});
+  std::string key = chimera::test::file_stamp(kExe);
+  for (const char* in : kInputs) key += " " + chimera::test::file_stamp(kData / in);
+  const fs::path shared = chimera::test::made_once(fs::path(kExe).parent_path() / "test-cache", "fabricate_evolved", key,
+                                                   [&](const fs::path& d) {
+    std::vector<std::string> argv{kExe, "ingest"};
+    for (const char* in : kInputs) argv.push_back((kData / in).string());
+    argv.insert(argv.end(), {"--repo", (d / "repo").string(), "--quiet"});
+    const RunResult in = run(argv);
     if (in.exit_code != 0) {
       x.error = "ingest: " + in.err;
-      return;
+      return false;
     }
-    x.run_dir = x.dir / "run";
-    const RunResult ev = run({kExe, "evolve", "--repo", repo.string(), "--from", "cesium_man,fox,frankie,dino", "--generations",
-                              "1", "--count", "12", "--seed", "1", "--out", x.run_dir.string()});
-    if (ev.exit_code != 0) {
-      x.error = "evolve: " + ev.err;
-      return;
-    }
-    x.lineage = read_json(x.run_dir / "lineage.json");
+    const RunResult ev = run({kExe, "evolve", "--repo", (d / "repo").string(), "--from", "cesium_man,fox,frankie,dino",
+                              "--generations", "1", "--count", "12", "--seed", "1", "--out", (d / "run").string()});
+    if (ev.exit_code != 0) x.error = "evolve: " + ev.err;
+    return ev.exit_code == 0;
+  });
+  if (shared.empty()) {
+    if (x.error.empty()) x.error = "the shared repository and generation could not be made";
+    return;
   }
+  x.run_dir = shared / "run";
+  x.lineage = read_json(x.run_dir / "lineage.json");
 }
 
 Evolved& evolved() {
