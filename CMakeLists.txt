@@ -29,6 +29,11 @@ if(CHIMERA_SANITIZE)
   # 488 s against 498 s at -O2 (the front end dominates), and -O2 runs the tests faster.
   # Line tables only: file:line in every report at a fraction of -g's cost.
   add_compile_options($<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
+  # The sanitizers' checks make Eigen's small expression functions (plain `inline`) too big for the
+  # inliner: uninlined, point_mesh_distance's loop ran 14x slower under ASan+UBSan than in the
+  # release build (3.99 s against 0.28 s); forced inline, 0.31 s. The checks stay: ASan instruments
+  # after inlining and UBSan's are in each function's code before it (docs/HARDENING.md).
+  add_compile_definitions("EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
