@@ -3,9 +3,13 @@ include(GoogleTest)
 set(CHIMERA_TEST_DATA ${CMAKE_SOURCE_DIR}/data)
 set(CHIMERA_TEST_DIR ${CMAKE_SOURCE_DIR}/tests)
 # ASan+UBSan builds (scripts/sanitize) run the suite several times slower.
+# CHIMERA_TEST_SLOWDOWN scales the time limits the tests set themselves (the studio's job waits,
+# the browser test's), so that a sanitized server that is slower is not taken for a stuck one.
 set(CHIMERA_TEST_TIMEOUT 600)
+set(CHIMERA_TEST_SLOWDOWN 1)
 if(CHIMERA_SANITIZE)
   set(CHIMERA_TEST_TIMEOUT 1800)
+  set(CHIMERA_TEST_SLOWDOWN 4)
 endif()
 
 file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -19,7 +23,8 @@ foreach(stage ${STAGES})
       target_compile_definitions(${t} PRIVATE
         CHIMERA_DATA_DIR="${CHIMERA_TEST_DATA}"
         CHIMERA_TEST_DIR="${CHIMERA_TEST_DIR}"
-        CHIMERA_EXE="$<TARGET_FILE:chimera>")
+        CHIMERA_EXE="$<TARGET_FILE:chimera>"
+        CHIMERA_TEST_SLOWDOWN=${CHIMERA_TEST_SLOWDOWN})
       add_dependencies(${t} chimera)
       gtest_discover_tests(${t} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
         PROPERTIES TIMEOUT ${CHIMERA_TEST_TIMEOUT})

@@ -6,7 +6,8 @@
 // twice (12 non-blank suggestions, two selected, the lineage of generation 2), opens a creature, plays a clip (frames differ), toggles the skeleton and the parts (the image changes),
 // switches the Fox to a trot (an animate job; the new clip appears and plays).
 //
-// usage: node e2e.mjs --exe CHIMERA --data DATA_DIR --web WEB_DIR --out ARTIFACT_DIR [--browser PATH]
+// usage: node e2e.mjs --exe CHIMERA --data DATA_DIR --web WEB_DIR --out ARTIFACT_DIR [--browser PATH] [--slowdown N]
+// --slowdown multiplies every time limit (4 for a sanitized chimera, which runs several times slower).
 // Prints one JSON line with what it measured; exit 0 when every check passed.
 import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -21,6 +22,7 @@ const args = Object.fromEntries(process.argv.slice(2).reduce((acc, a, i, all) =>
 for (const k of ['exe', 'data', 'web', 'out'])
   if (!args[k]) { console.error(`e2e: missing --${k}`); process.exit(2); }
 const browserPath = args.browser || '/usr/bin/chromium';
+const slow = Math.max(1, Number(args.slowdown) || 1);
 const { chromium } = await import(path.join(path.resolve(args.web), 'node_modules', 'playwright-core', 'index.mjs'));
 
 fs.mkdirSync(args.out, { recursive: true });
@@ -40,7 +42,7 @@ async function startServer() {
   server.stderr.on('data', (d) => { stderr += d; });
   const lines = readline.createInterface({ input: server.stdout });
   return await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`chimera serve did not start: ${stderr}`)), 30000);
+    const timer = setTimeout(() => reject(new Error(`chimera serve did not start: ${stderr}`)), 30000 * slow);
     server.on('exit', (code) => reject(new Error(`chimera serve exited with ${code}: ${stderr}`)));
     lines.once('line', (l) => { clearTimeout(timer); resolve(JSON.parse(l).url); });
   });
@@ -94,6 +96,7 @@ try {
            '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
   });
   const page = context.pages()[0] || await context.newPage();
+  page.setDefaultTimeout(30000 * slow);
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
@@ -102,12 +105,12 @@ try {
   page.on('request', (r) => { if (!r.url().startsWith(url) && !r.url().startsWith('data:') && !r.url().startsWith('blob:')) foreign.push(r.url()); });
 
   await page.goto(`${url}#/repo`);
-  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 3, null, { timeout: 60000 });
+  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 3, null, { timeout: 60000 * slow });
 
   await page.setInputFiles('#upload-file', path.join(args.data, 'rigged_figure', 'RiggedFigure.glb'));
   await page.click('#upload-go');
-  await page.waitForFunction(() => /added RiggedFigure/.test(document.getElementById('upload-message')?.textContent || ''), null, { timeout: 120000 });
-  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 4, null, { timeout: 60000 });
+  await page.waitForFunction(() => /added RiggedFigure/.test(document.getElementById('upload-message')?.textContent || ''), null, { timeout: 120000 * slow });
+  await page.waitForFunction(() => document.querySelectorAll('canvas[data-rendered="1"]').length === 4, null, { timeout: 60000 * slow });
   await page.waitForTimeout(500);
 
   const names = await page.$$eval('canvas[data-name]', (cs) => cs.map((c) => c.dataset.name));
@@ -135,10 +138,10 @@ try {
   await page.waitForSelector('#evolve-go');
   await page.fill('#evolve-count', '12');
   let t0 = Date.now();
-  await page.click('#evolve-go', { timeout: 120000 });
+  await page.click('#evolve-go', { timeout: 120000 * slow });
   const evolved = async (generation) => {
     await page.waitForFunction((g) => document.getElementById('view').dataset.generation === String(g) &&
-      document.querySelectorAll('#evolve-grid canvas[data-rendered="1"]').length === 12, generation, { timeout: 300000 });
+      document.querySelectorAll('#evolve-grid canvas[data-rendered="1"]').length === 12, generation, { timeout: 300000 * slow });
     await page.waitForTimeout(500);
   };
   await evolved(1);
@@ -162,7 +165,7 @@ try {
   await page.screenshot({ path: path.join(args.out, 'studio_evolution_gen1.png'), fullPage: true });
   // The selection is the server's: it survives a reload.
   await page.reload();
-  await page.waitForFunction(() => document.querySelectorAll('#evolve-grid .card.selected').length === 2, null, { timeout: 60000 });
+  await page.waitForFunction(() => document.querySelectorAll('#evolve-grid .card.selected').length === 2, null, { timeout: 60000 * slow });
   check('selection survives a reload', true);
   // The job may finish before a poll would see its progress bar, so record the bar and the Cancel
   // button being shown as it happens.
@@ -177,8 +180,8 @@ try {
     watch('evolve-cancel', 'cancel');
   });
   t0 = Date.now();
-  await page.click('#evolve-go', { timeout: 120000 });
-  await page.waitForFunction(() => window.__evolveShown.bar && window.__evolveShown.cancel, null, { timeout: 60000 })
+  await page.click('#evolve-go', { timeout: 120000 * slow });
+  await page.waitForFunction(() => window.__evolveShown.bar && window.__evolveShown.cancel, null, { timeout: 60000 * slow })
     .catch(() => {});
   check('evolve shows progress and cancel', await page.evaluate(() => window.__evolveShown.bar && window.__evolveShown.cancel));
   await evolved(2);
@@ -202,15 +205,15 @@ try {
   await page.screenshot({ path: path.join(args.out, 'studio_evolution.png'), fullPage: true });
   // A suggestion opens in the creature view.
   await page.click(`#evolve-grid .card[data-id="${gen2[0].id}"] a`);
-  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 * slow });
   await page.waitForTimeout(300);
   check('suggestion opens as a creature', (await pngStats(page, await page.locator('#creature-canvas').screenshot())).variance > 20);
   await page.evaluate(() => { location.hash = '#/repo'; });
-  await page.waitForSelector('a[href="#/creature/Fox"]', { timeout: 60000 });
+  await page.waitForSelector('a[href="#/creature/Fox"]', { timeout: 60000 * slow });
 
   // Creature view of the fox: a clip plays, the skeleton and the parts show.
   await page.click('a[href="#/creature/Fox"]');
-  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 * slow });
   const canvas = page.locator('#creature-canvas');
   await page.waitForTimeout(300);
   const rest = await canvas.screenshot();
@@ -243,7 +246,7 @@ try {
   await page.uncheck('#toggle-skeleton');
   const bvhOptions = await page.locator('#motion-bvh option').count();
   await page.click('button[data-motion="trot"]');
-  await page.waitForSelector('#motion[data-state="done"], #motion[data-state="failed"]', { timeout: 60000 });
+  await page.waitForSelector('#motion[data-state="done"], #motion[data-state="failed"]', { timeout: 60000 * slow });
   const motion = await page.evaluate(() => ({
     state: document.querySelector('#motion').dataset.state, msg: document.querySelector('#motion-msg').textContent,
     first: document.querySelector('#clip-buttons button[data-clip="0"]')?.textContent,
@@ -262,7 +265,7 @@ try {
   await page.screenshot({ path: path.join(args.out, 'studio_creature_motion.png') });
   report.motion_seconds = (Date.now() - motionT0) / 1000;
 
-  report.fabricate = await (await import('./e2e_fabricate.mjs')).fabricateSteps(page, url, { check, out: args.out, scratch, docs: args.docs || null });
+  report.fabricate = await (await import('./e2e_fabricate.mjs')).fabricateSteps(page, url, { check, out: args.out, scratch, docs: args.docs || null, slow });
   check('no page errors', errors.length === 0, { errors });
   check('no foreign requests', foreign.length === 0, { foreign });
   report.ok = true;

@@ -107,11 +107,11 @@ export function check3mf(buf) {
 // page: a playwright page of the studio at base (with the Fox in its repository); opts.check(name,
 // ok, detail) records a check (and throws on failure), opts.out: artifact directory, opts.docs:
 // where docs/studio_fabrication.png goes (optional), opts.scratch: where the download goes.
-export async function fabricateSteps(page, base, { check, out, docs = null, scratch = out, joint = 'b_Tail01_012' } = {}) {
+export async function fabricateSteps(page, base, { check, out, docs = null, scratch = out, joint = 'b_Tail01_012', slow = 1 } = {}) {
   await page.goto(`${base.replace(/\/$/, '')}/#/creature/Fox`);
-  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForSelector('#creature-canvas[data-rendered="1"]', { timeout: 60000 * slow });
   await page.click('#to-fabricate');
-  await page.waitForSelector('#fab-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForSelector('#fab-canvas[data-rendered="1"]', { timeout: 60000 * slow });
   check('fabrication view opens from the creature view', page.url().endsWith('#/fabricate/Fox'), { url: page.url() });
 
   // Pins on the tail: one pin is always a hinge (bone and pin span a plane); a second pin a
@@ -144,10 +144,10 @@ export async function fabricateSteps(page, base, { check, out, docs = null, scra
   await page.click('#fab-go');
   // The Cancel button and the progress bar show while the job runs.
   const running = await page.isVisible('#fab-cancel');
-  await page.waitForSelector('#fab-message[data-state]', { timeout: 300000 });
+  await page.waitForSelector('#fab-message[data-state]', { timeout: 300000 * slow });
   const state = await page.getAttribute('#fab-message', 'data-state');
   check('fabricate job done', state === 'done', { state, message: await page.textContent('#fab-message'), cancel_shown: running });
-  await page.waitForSelector('#fab-result-canvas[data-rendered="1"]', { timeout: 60000 });
+  await page.waitForSelector('#fab-result-canvas[data-rendered="1"]', { timeout: 60000 * slow });
   const pieces = Number(await page.getAttribute('#fab-result-canvas', 'data-pieces'));
   const row = await page.textContent(`#fab-joints tr[data-joint="${joint}"]`);
   await page.waitForTimeout(400);
@@ -161,7 +161,7 @@ export async function fabricateSteps(page, base, { check, out, docs = null, scra
   await page.screenshot({ path: path.join(out, 'studio_fabrication_pose.png'), fullPage: true });
 
   // The 3MF through the page's own download link.
-  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60000 }), page.click('#fab-downloads a[href$="/print.3mf"]')]);
+  const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 60000 * slow }), page.click('#fab-downloads a[href$="/print.3mf"]')]);
   const file = path.join(scratch, 'downloaded_print.3mf');
   await dl.saveAs(file);
   const bytes = fs.readFileSync(file);

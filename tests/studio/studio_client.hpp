@@ -9,11 +9,19 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#ifndef CHIMERA_TEST_SLOWDOWN
+#define CHIMERA_TEST_SLOWDOWN 1
+#endif
+
 namespace chimera::test {
+
+// How much slower this build runs than a release one (4 under the sanitizers): every time limit
+// below is multiplied by it.
+constexpr int kSlowdown = CHIMERA_TEST_SLOWDOWN;
 
 inline httplib::Client studio_client(int port, int read_timeout_s = 120) {
   httplib::Client c("127.0.0.1", port);
-  c.set_read_timeout(read_timeout_s, 0);
+  c.set_read_timeout(read_timeout_s * kSlowdown, 0);
   return c;
 }
 
@@ -30,7 +38,7 @@ inline nlohmann::json studio_wait_job(int port, const std::string& id, double ti
   for (;;) {
     nlohmann::json j = studio_get_json(port, "/api/jobs/" + id);
     if (!j.is_object() || (j["state"] != "queued" && j["state"] != "running")) return j;
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return j;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s * kSlowdown) return j;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }

@@ -50,7 +50,8 @@ TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
                                          "--data", CHIMERA_DATA_DIR,
                                          "--web", kWeb.string(),
                                          "--out", (kTests / "artifacts").string(),
-                                         "--browser", browser()};
+                                         "--browser", browser(),
+                                         "--slowdown", std::to_string(CHIMERA_TEST_SLOWDOWN)};
   const auto r = chimera::test::run(argv);
   const std::string log = chimera::test::describe(argv, r);
   json report = json::parse(r.out, nullptr, false);
