@@ -3,6 +3,7 @@
 // The chimera command line: each command's arguments, parsed in main.cpp (the only file that
 // includes CLI11), and the function that runs it. Exit codes: 0 success, 2 bad input or usage,
 // 1 internal failure. Failures print one line: "chimera: error: FILE: what is wrong".
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -60,13 +61,18 @@ struct IngestArgs {
   // 1 KB of memory per triangle and CPU time growing as n^1.34 (0.22 ms per triangle at 875k;
   // docs/HARDENING.md): 4M means ~4.5 GB and ~25 min of one core, beyond that it is hours.
   long max_triangles = 4'000'000;
+  // For `repo init --adopt`: one entry name per file (else from --name or the file's stem), and
+  // with `collect` the JSON results go there instead of to standard output.
+  std::vector<std::string> names;
+  nlohmann::json* collect = nullptr;
 };
 int run_ingest(const IngestArgs& a);
 
 struct RepoArgs {
-  std::string command;  // list, show, remove, verify
+  std::string command;  // list, show, remove, verify, init, reindex
   std::string name;
-  std::string repo;
+  std::string repo;     // --repo DIR, or the DIR of init and reindex
+  bool adopt = false;   // init --adopt: index the entry files and ingest the other models in DIR
   bool json = false;
 };
 int run_repo(const RepoArgs& a);

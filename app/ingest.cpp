@@ -12,6 +12,8 @@
 #include "chimera/core/geometry.hpp"
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
+#include "chimera/repo/entry_record.hpp"
+#include "chimera/repo/folder_state.hpp"
 #include "chimera/repo/repository.hpp"
 #include "cli.hpp"
 #include "ingest_record.hpp"
@@ -31,26 +33,13 @@ std::string entry_name_from(const fs::path& file) {
 
 repo::EntryRecord make_record(const std::string& name, const std::string& source, const std::string& hash,
                               const IngestResult& r) {
-  repo::EntryRecord rec;
-  rec.name = name;
-  rec.character_class = to_string(r.model.meta.character_class);
+  repo::EntryRecord rec = repo::entry_record(r.model, provenance(name, hash, r));
   rec.source_file = source;
-  rec.source_hash = hash;
-  rec.unit_scale = r.model.meta.unit_scale;
-  rec.ingest_seconds = r.report.total_seconds;
-  rec.timings_json = r.report.timings_json().dump();
-  rec.report_json = r.report.to_json().dump();
-  rec.symmetry = r.model.meta.symmetry;
-  for (const Part& p : r.model.meta.parts) {
-    repo::PartRecord pr;
-    pr.label = p.label;
-    for (int j : p.joints) pr.joint_chain.push_back(r.model.skeleton.joints[j].name);
-    for (const auto& loop : p.boundary_loops) pr.loop_sizes.push_back(static_cast<int>(loop.size()));
-    pr.area = part_area(r.model.mesh, p);
-    pr.volume = part_volume(r.model.mesh, p);
-    rec.parts.push_back(std::move(pr));
-  }
   return rec;
+}
+
+EntryProvenance provenance(const std::string& name, const std::string& hash, const IngestResult& r) {
+  return EntryProvenance{name, hash, r.report.total_seconds, r.report.timings_json().dump(), r.report.to_json().dump()};
 }
 
 int run_ingest(const IngestArgs& a) {
@@ -68,6 +57,9 @@ int run_ingest(const IngestArgs& a) {
   }
   opts.reskin = a.reskin;
   const bool tty = isatty(fileno(stderr)) && !a.quiet;
+  // Refused before any work: a folder of somebody's files is not a repository to fill.
+  if (std::string why = repo::folder_refusal(a.repo, repo::inspect_folder(a.repo), true); !why.empty())
+    return report(Error{ErrorKind::BadInput, a.repo, why});
 
   // The repository is created only when the first entry is added, so a failed first ingest
   // leaves no trace.
@@ -101,7 +93,7 @@ int run_ingest(const IngestArgs& a) {
       results.push_back({{"file", file}, {"name", (*known)->name}, {"status", "unchanged"}});
       continue;
     }
-    const std::string name = a.name.empty() ? entry_name_from(file) : a.name;
+    const std::string name = !a.names.empty() ? a.names[index - 1] : a.name.empty() ? entry_name_from(file) : a.name;
     auto model = io::load_model(file, lo);
     if (!model) return report(model.error());
     if (a.max_triangles > 0 && model->mesh.num_faces() > a.max_triangles)
@@ -121,6 +113,7 @@ int run_ingest(const IngestArgs& a) {
     if (tty) std::fprintf(stderr, "\r\033[K");
     if (!r) return report(r.error());
     if (Status s = open_repository(true); !s) return report(s.error());
+    r->model.meta.entry = provenance(name, *hash, *r);
     if (Status s = repository->add(r->model, make_record(name, file, *hash, *r)); !s) return report(s.error());
 
     const IngestReport& rep = r->report;
@@ -156,7 +149,8 @@ int run_ingest(const IngestArgs& a) {
                 rep.symmetry.plane.normal.y(), rep.symmetry.plane.normal.z(), rep.symmetry.relative_error);
     std::printf("  %d vertices, %d triangles, %.2f s\n", m.mesh.num_vertices(), m.mesh.num_faces(), rep.total_seconds);
   }
-  if (a.json) std::cout << results.dump(2) << "\n";
+  if (a.collect) *a.collect = results;
+  else if (a.json) std::cout << results.dump(2) << "\n";
   return kExitOk;
 }
 

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
 
   RepoArgs repo_args;
-  auto* cr = app.add_subcommand("repo", "List, show, remove or verify repository entries");
+  auto* cr = app.add_subcommand("repo", "List, show, remove or verify repository entries; init or reindex a repository");
   cr->require_subcommand(1);
   auto add_repo_opts = [&](CLI::App* sc) {
     sc->add_option("--repo", repo_args.repo, "Repository directory")->required();
@@ -105,6 +105,15 @@ int main(int argc, char** argv) {
   add_repo_opts(crm);
   auto* crv = cr->add_subcommand("verify", "Check every entry against its file (exit 2 on a problem)");
   add_repo_opts(crv);
+  auto* cri = cr->add_subcommand("init", "Make a repository in a new or empty folder (--adopt: of the models in it)");
+  cri->add_option("DIR", repo_args.repo, "Repository directory")->required();
+  cri->add_flag("--adopt", repo_args.adopt,
+                "Adopt the folder's files: index chimera entry files, ingest other models as new entries "
+                "(their files stay as they are)");
+  cri->add_flag("--json", repo_args.json, "Print as JSON");
+  auto* crx = cr->add_subcommand("reindex", "Rebuild a lost or corrupt index.sqlite from the entries' own files");
+  crx->add_option("DIR", repo_args.repo, "Repository directory")->required();
+  crx->add_flag("--json", repo_args.json, "Print as JSON");
 
   ServeArgs serve;
   auto* cs = app.add_subcommand("serve", "Serve the studio, a web application over a repository, until Ctrl-C");
@@ -189,7 +198,7 @@ int main(int argc, char** argv) {
     if (*cp) return run_poses(poses);
     if (*cf) return run_fabricate(fab);
     if (*cr) {
-      for (auto* sc : {crl, crs, crm, crv})
+      for (auto* sc : {crl, crs, crm, crv, cri, crx})
         if (*sc) repo_args.command = sc->get_name();
       return run_repo(repo_args);
     }

@@ -1,12 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `chimera repo list|show NAME|remove NAME|verify --repo DIR`.
+// `chimera repo list|show NAME|remove NAME|verify --repo DIR`, `chimera repo init DIR [--adopt]`,
+// `chimera repo reindex DIR`.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "chimera/core/file.hpp"
+#include "chimera/repo/folder_state.hpp"
 #include "chimera/repo/repository.hpp"
 #include "cli.hpp"
+#include "ingest_record.hpp"
 
 namespace chimera::app {
 
@@ -43,17 +48,103 @@ nlohmann::json record_json(const repo::EntryRecord& e) {
   return j;
 }
 
-// A missing repository is bad input for every command but a fresh `verify`.
-Result<repo::Repository> open_existing(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::exists(fs::path(dir) / "index.sqlite", ec))
-    return bad_input(dir, "not a chimera repository (no index.sqlite)");
-  return repo::Repository::open(dir, false);
+// A missing repository, a lost index and a corrupt one are bad input, named with their fix.
+Result<repo::Repository> open_existing(const std::string& dir) { return repo::Repository::open(dir, false); }
+
+// Model files `init --adopt` ingests (the formats load_model reads that carry a surface).
+bool adoptable_model(const fs::path& p) {
+  static const char* kExt[] = {"glb", "gltf", "iqm", "off", "fbx", "dae", "x", "obj", "ply", "stl"};
+  const std::string e = lower_extension(p);
+  for (const char* k : kExt)
+    if (e == k) return true;
+  return false;
+}
+
+// The first of NAME, NAME-2, NAME-3... that is neither an entry nor a file in the folder nor taken.
+std::string free_entry_name(const repo::Repository& r, const std::string& base, std::vector<std::string>& taken) {
+  for (int k = 1;; ++k) {
+    const std::string n = k == 1 ? base : base.substr(0, 60) + "-" + std::to_string(k);
+    std::error_code ec;
+    auto e = r.find(n);
+    if (e && !*e && !fs::exists(r.glb_path(n), ec) && std::find(taken.begin(), taken.end(), n) == taken.end()) {
+      taken.push_back(n);
+      return n;
+    }
+  }
+}
+
+int run_init(const RepoArgs& a) {
+  auto r = repo::Repository::init(a.repo, a.adopt);
+  if (!r) return report(r.error());
+  nlohmann::json indexed = nlohmann::json::array(), ingested = nlohmann::json::array();
+  if (a.adopt) {
+    std::vector<fs::path> files;
+    std::error_code ec;
+    for (fs::directory_iterator it(a.repo, ec), end; !ec && it != end; it.increment(ec))
+      if (it->is_regular_file(ec)) files.push_back(it->path());
+    std::sort(files.begin(), files.end());
+    IngestArgs ia;
+    ia.repo = a.repo;
+    ia.json = a.json;
+    std::vector<std::string> taken;
+    for (const fs::path& f : files) {
+      if (repo::is_entry_file(f)) {
+        auto e = r->find(f.stem().string());
+        if (e && *e) continue;  // indexed already
+        if (Status s = r->index_entry_file(f.filename().string()); !s) return report(s.error());
+        indexed.push_back(f.stem().string());
+        if (!a.json) std::printf("%s: indexed as entry %s\n", f.string().c_str(), f.stem().string().c_str());
+      } else if (adoptable_model(f)) {
+        ia.files.push_back(f.string());
+        ia.names.push_back(free_entry_name(*r, entry_name_from(f), taken));
+      }
+    }
+    if (!ia.files.empty()) {
+      nlohmann::json results;
+      ia.collect = a.json ? &results : nullptr;
+      if (int rc = run_ingest(ia); rc != kExitOk) return rc;
+      if (a.json) ingested = results;
+    }
+  }
+  if (a.json)
+    std::cout << nlohmann::json({{"repo", a.repo}, {"indexed", indexed}, {"ingested", ingested}}).dump(2) << "\n";
+  else
+    std::printf("repository %s ready: %zu entry file(s) indexed\n", a.repo.c_str(), indexed.size());
+  return kExitOk;
+}
+
+int run_reindex(const RepoArgs& a) {
+  auto rep = repo::Repository::reindex(a.repo);
+  if (!rep) return report(rep.error());
+  if (a.json) {
+    nlohmann::json probs = nlohmann::json::array();
+    for (const auto& p : rep->problems) probs.push_back({{"name", p.name}, {"problem", p.problem}});
+    std::cout << nlohmann::json({{"indexed", rep->indexed},
+                                 {"skipped", rep->skipped},
+                                 {"problems", probs},
+                                 {"moved_aside", rep->moved_aside.empty() ? nlohmann::json(nullptr)
+                                                                          : nlohmann::json(rep->moved_aside)}})
+                     .dump(2)
+              << "\n";
+  } else {
+    if (!rep->moved_aside.empty()) std::printf("the corrupt index was moved to %s\n", rep->moved_aside.c_str());
+    for (const auto& s : rep->skipped) std::printf("%s: not an entry file, left alone\n", s.c_str());
+    for (const auto& p : rep->problems) std::printf("%s: %s\n", p.name.c_str(), p.problem.c_str());
+    std::printf("%zu entries indexed in %s\n", rep->indexed.size(), a.repo.c_str());
+  }
+  if (!rep->problems.empty()) {
+    std::fprintf(stderr, "chimera: error: %s: %zu entry file(s) could not be indexed\n", a.repo.c_str(),
+                 rep->problems.size());
+    return kExitBadInput;
+  }
+  return kExitOk;
 }
 
 }  // namespace
 
 int run_repo(const RepoArgs& a) {
+  if (a.command == "init") return run_init(a);
+  if (a.command == "reindex") return run_reindex(a);
   auto r = open_existing(a.repo);
   if (!r) return report(r.error());
   repo::Repository& repository = *r;

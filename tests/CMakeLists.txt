@@ -36,3 +36,8 @@ endforeach()
 if(TARGET test_studio)
   target_link_libraries(test_studio PRIVATE PkgConfig::HTTPLIB)
 endif()
+
+# The repository tests write to the index as an interrupted chimera or another program would.
+if(TARGET test_repo)
+  target_link_libraries(test_repo PRIVATE SQLite::SQLite3)
+endif()

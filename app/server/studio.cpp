@@ -347,6 +347,7 @@ struct Studio {
       final_name = base.substr(0, 60) + "-" + std::to_string(k);
     }
     r->model.meta.name = final_name;
+    r->model.meta.entry = app::provenance(final_name, *hash, *r);
     if (Status s = repository->add(r->model, app::make_record(final_name, filename, *hash, *r)); !s) return s.error();
     const RiggedModel& m = r->model;
     return json{{"status", "added"},

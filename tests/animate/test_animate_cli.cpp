@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/process.hpp"
+#include "../shared/external_tool.hpp"
 #include "../shared/node_checkers.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
@@ -54,7 +55,7 @@ TEST(AnimateCli, DefaultGivesALeggedCreatureAWalkThatValidatesAndPlaysInThree) {
   ASSERT_TRUE(back.ok()) << back.error().what();
   ASSERT_FALSE(back->clips.empty());
   EXPECT_EQ(back->clips[0].name, "walk");
-  if (!chimera::test::missing_node_tools().empty()) GTEST_SKIP() << "node or tests/external/node_modules missing";
+  CHIMERA_REQUIRE_TOOL(chimera::test::missing_node_tools());
   const json v = node_json("validate.mjs", {out.string()});
   ASSERT_TRUE(v.is_object());
   EXPECT_EQ(v["errors"], 0) << v.dump();

@@ -11,9 +11,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "chimera/core/hash.hpp"
 
 extern char** environ;
 
@@ -33,6 +36,19 @@ struct RunResult {
     return lines;
   }
 };
+
+// Every regular file below dir (path relative to it -> SHA-256 of its bytes); empty if dir is absent.
+inline std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    auto h = chimera::sha256_files({e.path()});
+    files[fs::relative(e.path(), dir).string()] = h ? *h : "?";
+  }
+  return files;
+}
 
 inline std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -132,9 +132,12 @@ TEST_P(BadInput, InspectFailsWithOneLineNamingTheFile) {
 TEST_P(BadInput, MessageSaysWhatIsWrong) {
   const fs::path file = GetParam();
   const auto it = kCorpus.find(file.filename().string());
-  if (it == kCorpus.end()) GTEST_SKIP() << "no expectation for " << file;
+  ASSERT_NE(it, kCorpus.end()) << "the corpus file " << file << " has no expected words in kCorpus";
   const RunResult r = chimera_run({"inspect", file.string()});
-  const std::string msg = lower(r.err);
+  // Only the message counts, not the file name before it (which often holds the very word).
+  const std::string head = "chimera: error: " + file.string() + ": ";
+  ASSERT_EQ(r.err.rfind(head, 0), 0u) << r.err;
+  const std::string msg = lower(r.err.substr(head.size()));
   const bool says = std::any_of(it->second.begin(), it->second.end(),
                                 [&](const std::string& w) { return msg.find(lower(w)) != std::string::npos; });
   EXPECT_TRUE(says) << "message for " << file.filename() << " mentions none of the expected words: " << r.err;
@@ -265,7 +268,7 @@ TEST(Usage, UnknownClipMessageListsTheClips) {
   ScratchDir out;
   const RunResult r = chimera_run({"convert", (kData / "fox" / "Fox.glb").string(), (out / "a.glb").string(),
                                    "--pose", "Dance@0.3"});
-  if (r.exit_code != 2) GTEST_SKIP() << "Fox.glb does not load yet: " << r.err;
+  ASSERT_EQ(r.exit_code, 2) << r.err;
   for (const char* clip : {"Survey", "Walk", "Run"}) EXPECT_NE(r.err.find(clip), std::string::npos) << r.err;
 }
 

@@ -24,6 +24,7 @@ using chimera::test::chimera_run;
 using chimera::test::run;
 using chimera::test::RunResult;
 using chimera::test::ScratchDir;
+using chimera::test::snapshot;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -57,19 +58,6 @@ json parse_json(const RunResult& r, const std::string& what) {
     ADD_FAILURE() << what << " printed no JSON: " << e.what() << "\n" << r.out.substr(0, 500);
     return json::object();
   }
-}
-
-// Every file of a directory with its SHA-256, to prove a failed command changed nothing.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) return files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    auto h = chimera::sha256_files({e.path()});
-    files[fs::relative(e.path(), dir).string()] = h ? *h : "?";
-  }
-  return files;
 }
 
 // The whole bundled set is ingested once (about 30 s) and every check below reads that repository;
@@ -386,7 +374,11 @@ TEST(IngestKill, KilledIngestLeavesAValidRepositoryAndRerunCompletes) {
       ASSERT_TRUE(entries.ok());
       for (const auto& e : fs::directory_iterator(repo)) {
         const std::string n = e.path().filename().string();
-        if (n.rfind("index.sqlite", 0) == 0) continue;
+        if (n.rfind("index.sqlite", 0) == 0 || n == ".chimera-lock") continue;
+        if (n == ".chimera-staging") {  // the staging folder, emptied by the open above
+          EXPECT_TRUE(fs::is_empty(e.path())) << "files left in " << n;
+          continue;
+        }
         bool known = false;
         for (const auto& rec : *entries) known |= (n == rec.name + ".glb");
         EXPECT_TRUE(known) << "stray file " << n;

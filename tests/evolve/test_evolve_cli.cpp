@@ -11,6 +11,7 @@
 #include <set>
 
 #include "../cli/process.hpp"
+#include "../shared/external_tool.hpp"
 #include "../shared/node_checkers.hpp"
 #include "chimera/core/skin.hpp"
 #include "chimera/core/topology.hpp"
@@ -120,7 +121,9 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
       EXPECT_GE(legs, 2) << glb;
       ++centaurs;
     }
-    if (chimera::test::missing_node_tools().empty()) {
+    const std::string missing = chimera::test::missing_node_tools();
+    ASSERT_TRUE(missing.empty() || chimera::test::allow_skip()) << missing << "; run scripts/bootstrap, or set CHIMERA_ALLOW_SKIP=1";
+    if (missing.empty()) {
       std::string log;
       const json v = node_json("validate.mjs", {glb.string()}, nullptr, &log);
       ASSERT_TRUE(v.is_object()) << log;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../cli/process.hpp"
+#include "../shared/external_tool.hpp"
 #include "../shared/made_once.hpp"
 #include "solid_checks.hpp"
 
@@ -155,10 +156,7 @@ void check_printable(const Fabricated& f, const std::string& name, size_t min_po
               joints, f.report["measured"]["min_clearance_mm"].get<double>(), f.report["measured"]["min_wall_mm"].get<double>(),
               f.report["carving"]["carved_volume_mm3"].get<double>());
   // The slicer takes every piece and the 3MF, with every layer present.
-  if (std::system("command -v prusa-slicer >/dev/null 2>&1") != 0) {
-    std::printf("[%s] prusa-slicer not installed: slicing not checked\n", name.c_str());
-    return;
-  }
+  CHIMERA_REQUIRE_TOOL(chimera::test::missing_program("prusa-slicer"));
   std::vector<fs::path> files{f.dir / "print.3mf"};
   for (const auto& e : fs::directory_iterator(f.dir / "pieces")) files.push_back(e.path());
   for (const auto& file : files) {

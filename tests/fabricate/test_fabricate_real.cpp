@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/process.hpp"
+#include "../shared/external_tool.hpp"
 #include "chimera/fabricate/fabricate_model.hpp"
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
@@ -37,8 +38,14 @@ const RiggedModel& fox() {
   return m;
 }
 
+// This process's own scratch folder (mkdtemp), removed at exit: no fixed name under /tmp.
+const chimera::test::ScratchDir& scratch() {
+  static const chimera::test::ScratchDir d;
+  return d;
+}
+
 fs::path fox_file() {
-  const fs::path p = fs::temp_directory_path() / "chimera-fabricate-fox.glb";
+  const fs::path p = scratch() / "fox.glb";
   if (!fs::exists(p)) EXPECT_TRUE(io::save_model(fox(), p).ok());
   return p;
 }
@@ -77,7 +84,7 @@ TEST(FabricateReal, FoxSurveyPiecesClosedPosesStandJointsClear) {
 }
 
 TEST(FabricateReal, CliWritesSliceablePrintFiles) {
-  const fs::path out = fs::temp_directory_path() / "chimera-fabricate-cli";
+  const fs::path out = scratch() / "cli";
   fs::remove_all(out);
   auto run = chimera_run({"fabricate", fox_file().string(), "--out", out.string(), "--clip", "Survey", "--height-mm", "160"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -88,7 +95,7 @@ TEST(FabricateReal, CliWritesSliceablePrintFiles) {
   EXPECT_EQ(rep["poses"].size(), 3u);
   for (const auto& p : rep["poses"]) EXPECT_GT(p["after"]["margin_mm"].get<double>(), 0.0);
   EXPECT_FALSE(rep["joints"].empty());
-  if (std::system("command -v prusa-slicer >/dev/null 2>&1") != 0) GTEST_SKIP() << "prusa-slicer not installed";
+  CHIMERA_REQUIRE_TOOL(chimera::test::missing_program("prusa-slicer"));
   std::vector<fs::path> files{out / "print.3mf"};
   for (const auto& e : fs::directory_iterator(out / "pieces")) files.push_back(e.path());
   for (const auto& f : files) {
@@ -98,14 +105,14 @@ TEST(FabricateReal, CliWritesSliceablePrintFiles) {
       const Mesh m = test_checks::read_binary_stl(f);
       height = m.V.col(2).maxCoeff() - m.V.col(2).minCoeff();
     }
-    const int layers = test_checks::prusa_layers(f, fs::temp_directory_path() / "chimera-fabricate-slice.gcode");
+    const int layers = test_checks::prusa_layers(f, scratch() / "slice.gcode");
     ASSERT_GE(layers, 0) << f;
     EXPECT_GE(layers, static_cast<int>(height / 0.2) - 1) << f << " height " << height;
   }
 }
 
 TEST(FabricateReal, BadInputsFailWithoutFiles) {
-  const fs::path out = fs::temp_directory_path() / "chimera-fabricate-bad";
+  const fs::path out = scratch() / "bad";
   fs::remove_all(out);
   auto at120 = chimera_run({"fabricate", fox_file().string(), "--out", out.string()});
   EXPECT_EQ(at120.exit_code, 2);
@@ -122,7 +129,7 @@ TEST(FabricateReal, BadInputsFailWithoutFiles) {
   EXPECT_EQ(std::count(unrigged.err.begin(), unrigged.err.end(), '\n'), 1) << unrigged.err;
   RiggedModel still = fox();
   still.clips.clear();
-  const fs::path still_file = fs::temp_directory_path() / "chimera-fabricate-still.glb";
+  const fs::path still_file = scratch() / "still.glb";
   ASSERT_TRUE(io::save_model(still, still_file).ok());
   auto no_poses = chimera_run({"fabricate", still_file.string(), "--out", out.string()});
   EXPECT_EQ(no_poses.exit_code, 2);

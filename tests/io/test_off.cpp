@@ -162,8 +162,8 @@ TEST(Off, BadInputIsRejectedWithOneLine) {
   EXPECT_NE(error_of("truncv.off", "OFF\n5 1 0\n" + tri).find("truncated"), std::string::npos);
   EXPECT_NE(error_of("truncf.off", "OFF\n3 2 0\n" + tri + "3 0 1 2\n").find("truncated"), std::string::npos);
   EXPECT_NE(error_of("hugef.off", "OFF\n3 999999999999 0\n" + tri + "3 0 1 2\n").find("truncated"), std::string::npos);
-  EXPECT_NE(error_of("range.off", "OFF\n3 1 0\n" + tri + "3 0 1 3\n").find("uses vertex 3 of 3"), std::string::npos);
-  EXPECT_NE(error_of("negidx.off", "OFF\n3 1 0\n" + tri + "3 0 -1 2\n").find("uses vertex -1"), std::string::npos);
+  EXPECT_NE(error_of("range.off", "OFF\n3 1 0\n" + tri + "3 0 1 3\n").find("uses vertex index 3, out of range (the file has 3 vertices)"), std::string::npos);
+  EXPECT_NE(error_of("negidx.off", "OFF\n3 1 0\n" + tri + "3 0 -1 2\n").find("uses vertex index -1, out of range"), std::string::npos);
   EXPECT_NE(error_of("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n").find("NaN"), std::string::npos);
   EXPECT_NE(error_of("inf.off", "OFF\n3 1 0\n0 0 0\n1 -inf 0\n0 1 0\n3 0 1 2\n").find("Inf"), std::string::npos);
   EXPECT_NE(error_of("word.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n").find("not a number"), std::string::npos);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <map>
 
+#include "../cli/process.hpp"
 #include "chimera/core/self_intersection.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/ingest/ingest_character.hpp"
@@ -32,9 +33,8 @@ fs::path out_dir() {
     fs::create_directories(d);
     return d;
   }
-  const fs::path p = fs::temp_directory_path() / "chimera-merge-real";
-  fs::create_directories(p);
-  return p;
+  static const chimera::test::ScratchDir d;  // this process's own, removed at exit
+  return d.path();
 }
 
 // Ingested once per binary (tests/shared/ingested.hpp), also saved to CHIMERA_MERGE_OUT when set.

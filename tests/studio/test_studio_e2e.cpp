@@ -10,6 +10,7 @@
 #include <set>
 
 #include "../cli/process.hpp"
+#include "../shared/external_tool.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -19,10 +20,6 @@ namespace {
 const fs::path kTests = CHIMERA_TEST_DIR;
 const fs::path kWeb = kTests / ".." / "web";
 
-bool allow_skip() {
-  const char* v = std::getenv("CHIMERA_ALLOW_SKIP");
-  return v && std::string(v) == "1";
-}
 
 std::string browser() {
   const char* v = std::getenv("CHIMERA_CHROMIUM");
@@ -41,10 +38,7 @@ std::string missing_tools() {
 }  // namespace
 
 TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
-  if (const std::string m = missing_tools(); !m.empty()) {
-    if (allow_skip()) GTEST_SKIP() << m << " (skipped: CHIMERA_ALLOW_SKIP=1)";
-    FAIL() << m << "; or set CHIMERA_ALLOW_SKIP=1 to skip the browser test";
-  }
+  CHIMERA_REQUIRE_TOOL(missing_tools());
   const std::vector<std::string> argv = {"node",  (kTests / "studio" / "e2e.mjs").string(),
                                          "--exe", CHIMERA_EXE,
                                          "--data", CHIMERA_DATA_DIR,

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -15,12 +16,27 @@ namespace chimera {
 namespace fs = std::filesystem;
 
 namespace {
+constexpr const char* kTemporaryInfix = ".chimera.tmp-";
+
 fs::path temporary_sibling(const fs::path& path) {
   std::random_device rd;
   const auto tag = std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000);
-  return path.parent_path() / ("." + path.filename().string() + ".tmp-" + tag);
+  return path.parent_path() / ("." + path.filename().string() + kTemporaryInfix + tag);
 }
 }  // namespace
+
+bool is_temporary_sibling(const std::string& filename) {
+  // "." NAME ".chimera.tmp-" PID "-" DIGITS, exactly as temporary_sibling makes it.
+  if (filename.size() < 2 || filename[0] != '.') return false;
+  const size_t at = filename.rfind(kTemporaryInfix);
+  if (at == std::string::npos || at < 2) return false;
+  const std::string tag = filename.substr(at + std::strlen(kTemporaryInfix));
+  const size_t dash = tag.find('-');
+  auto digits = [](const std::string& s) {
+    return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+  };
+  return dash != std::string::npos && digits(tag.substr(0, dash)) && digits(tag.substr(dash + 1));
+}
 
 Status write_via_temporary(const fs::path& path, const std::function<Status(const fs::path&)>& write) {
   const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();

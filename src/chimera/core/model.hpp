@@ -47,6 +47,17 @@ enum class CharacterClass { Unknown, Humanoid, Quadruped, Bird };
 const char* to_string(CharacterClass c);
 std::optional<CharacterClass> parse_character_class(const std::string& s);
 
+// What a repository records of an entry beside the model itself, stored in the entry's own glb so
+// that the index can be rebuilt from the files (`chimera repo reindex`). Set by
+// repo::Repository::add; cleared when an entry is loaded, so it never travels into other models.
+struct EntryProvenance {
+  std::string name;          // the entry's name; a file counts as that entry only under NAME.glb
+  std::string source_hash;   // SHA-256 over the source file and its attached animation files
+  double ingest_seconds = 0.0;
+  std::string timings_json = "{}";
+  std::string report_json = "{}";
+};
+
 struct Metadata {
   std::string name;
   CharacterClass character_class = CharacterClass::Unknown;
@@ -55,6 +66,7 @@ struct Metadata {
   double metres_per_unit = 1.0;  // physical size of one model unit when known (glTF: 1 m)
   std::optional<SymmetryPlane> symmetry;
   std::vector<Part> parts;
+  std::optional<EntryProvenance> entry;  // only in a repository entry's own file
 };
 
 // A clip of a merged model's source: channels only on the joints that came from that source,

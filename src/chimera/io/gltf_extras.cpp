@@ -88,6 +88,14 @@ json metadata_to_json(const Metadata& meta) {
   for (const auto& p : meta.parts)
     parts.push_back({{"label", p.label}, {"joints", p.joints}, {"faces", p.faces}, {"boundary_loops", p.boundary_loops}});
   if (!parts.empty()) j["parts"] = parts;
+  if (meta.entry) {
+    const EntryProvenance& e = *meta.entry;
+    j["entry"] = {{"name", e.name},
+                  {"source_hash", e.source_hash},
+                  {"ingest_seconds", e.ingest_seconds},
+                  {"timings", json::parse(e.timings_json, nullptr, false)},
+                  {"report", json::parse(e.report_json, nullptr, false)}};
+  }
   return j;
 }
 
@@ -166,6 +174,17 @@ Metadata metadata_from_json(const json& j) {
       }
       m.parts.push_back(std::move(p));
     }
+  }
+  if (j.contains("entry")) {
+    const json& e = j["entry"];
+    if (!e.is_object()) bad_field("entry", "an object");
+    EntryProvenance p;
+    if (e.contains("name")) p.name = text(e["name"], "entry.name");
+    if (e.contains("source_hash")) p.source_hash = text(e["source_hash"], "entry.source_hash");
+    if (e.contains("ingest_seconds")) p.ingest_seconds = number(e["ingest_seconds"], "entry.ingest_seconds");
+    if (e.contains("timings") && e["timings"].is_object()) p.timings_json = e["timings"].dump();
+    if (e.contains("report") && e["report"].is_object()) p.report_json = e["report"].dump();
+    m.entry = std::move(p);
   }
   return m;
 }

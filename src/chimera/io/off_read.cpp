@@ -172,7 +172,8 @@ RiggedModel parse_off(std::string_view text) {
     for (long k = 0; k < n; ++k) {
       const long i = integer(l, l.words[1 + k], "vertex index");
       if (i < 0 || i >= nv)
-        throw InputError(at(l) + "face " + std::to_string(f) + " uses vertex " + std::to_string(i) + " of " + std::to_string(nv));
+        throw InputError(at(l) + "face " + std::to_string(f) + " uses vertex index " + std::to_string(i) +
+                         ", out of range (the file has " + std::to_string(nv) + " vertices)");
       idx[k] = static_cast<int>(i);
     }
     for (long k = 1; k + 1 < n; ++k) tris.emplace_back(idx[0], idx[k], idx[k + 1]);

@@ -257,6 +257,7 @@ Result<MergeResult> merge_models(const RiggedModel& main, const std::vector<int>
   M.source_clips = carry_source_clips(main, part, source_name(part, "part"), out.skeleton);
   merge_materials(main, part, M);
   M.meta = main.meta;
+  M.meta.entry.reset();  // a merged creature is no repository entry
   {
     const int nfm = main.mesh.num_faces();
     M.meta.parts.clear();
@@ -456,6 +457,8 @@ Result<RemovedPart> remove_part(const RiggedModel& m, const Part& p) {
   out.rest.materials = out.part.materials = m.materials;
   out.rest.images = out.part.images = m.images;
   out.rest.meta = out.part.meta = m.meta;
+  out.rest.meta.entry.reset();
+  out.part.meta.entry.reset();
   out.rest.meta.parts.clear();
   out.part.meta.parts.clear();
 

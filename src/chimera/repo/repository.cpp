@@ -10,6 +10,9 @@
 #include "chimera/core/topology.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
+#include "chimera/repo/dir_lock.hpp"
+#include "chimera/repo/folder_state.hpp"
+#include "chimera/repo/index_db.hpp"
 
 namespace chimera::repo {
 
@@ -18,105 +21,9 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
-
-const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS entries(
-  name TEXT PRIMARY KEY,
-  class TEXT NOT NULL,
-  source_file TEXT NOT NULL,
-  source_hash TEXT NOT NULL UNIQUE,
-  glb_hash TEXT NOT NULL,
-  vertices INTEGER NOT NULL,
-  triangles INTEGER NOT NULL,
-  joints INTEGER NOT NULL,
-  clips INTEGER NOT NULL,
-  unit_scale REAL NOT NULL,
-  ingest_seconds REAL NOT NULL,
-  timings TEXT NOT NULL,
-  report TEXT NOT NULL,
-  created TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));
-CREATE TABLE IF NOT EXISTS parts(
-  entry TEXT NOT NULL REFERENCES entries(name) ON DELETE CASCADE,
-  idx INTEGER NOT NULL,
-  label TEXT NOT NULL,
-  joint_chain TEXT NOT NULL,
-  loop_sizes TEXT NOT NULL,
-  area REAL NOT NULL,
-  volume REAL NOT NULL,
-  PRIMARY KEY(entry, idx));
-CREATE TABLE IF NOT EXISTS symmetry(
-  entry TEXT PRIMARY KEY REFERENCES entries(name) ON DELETE CASCADE,
-  nx REAL NOT NULL, ny REAL NOT NULL, nz REAL NOT NULL, offset REAL NOT NULL, error REAL NOT NULL);
-)sql";
-
-// A prepared statement that finalizes itself.
-class Stmt {
- public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("index query failed: ") + sqlite3_errmsg(db));
-  }
-  ~Stmt() { sqlite3_finalize(s_); }
-  Stmt(const Stmt&) = delete;
-  Stmt& operator=(const Stmt&) = delete;
-  Stmt& bind(int i, const std::string& v) {
-    sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& bind(int i, double v) {
-    sqlite3_bind_double(s_, i, v);
-    return *this;
-  }
-  Stmt& bind(int i, int v) {
-    sqlite3_bind_int(s_, i, v);
-    return *this;
-  }
-  bool step() {
-    const int rc = sqlite3_step(s_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("index update failed: ") + sqlite3_errmsg(db_));
-  }
-  std::string text(int c) const {
-    const auto* p = sqlite3_column_text(s_, c);
-    return p ? reinterpret_cast<const char*>(p) : "";
-  }
-  double real(int c) const { return sqlite3_column_double(s_, c); }
-  int integer(int c) const { return sqlite3_column_int(s_, c); }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* s_ = nullptr;
-};
-
-void exec(sqlite3* db, const char* sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string m = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw std::runtime_error("index: " + m);
-  }
-}
-
-// BEGIN IMMEDIATE takes the write lock, so writers (and recovery) never interleave across
-// processes. Rolls back unless committed.
-class WriteTransaction {
- public:
-  explicit WriteTransaction(sqlite3* db) : db_(db) { exec(db, "BEGIN IMMEDIATE"); }
-  ~WriteTransaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  void commit() {
-    exec(db_, "COMMIT");
-    done_ = true;
-  }
-
- private:
-  sqlite3* db_;
-  bool done_ = false;
-};
+using detail::exec;
+using detail::Stmt;
+using detail::WriteTransaction;
 
 const char* kSelectEntry =
     "SELECT name, class, source_file, source_hash, glb_hash, vertices, triangles, joints, clips, unit_scale, "
@@ -162,12 +69,6 @@ EntryRecord read_entry(sqlite3* db, const Stmt& s) {
 
 }  // namespace
 
-struct Repository::Db {
-  sqlite3* handle = nullptr;
-  ~Db() {
-    if (handle) sqlite3_close(handle);
-  }
-};
 
 Repository::Repository(fs::path dir, std::unique_ptr<Db> db) : dir_(std::move(dir)), db_(std::move(db)) {}
 Repository::Repository(Repository&&) noexcept = default;
@@ -183,15 +84,76 @@ bool Repository::valid_name(const std::string& name) {
 
 fs::path Repository::glb_path(const std::string& name) const { return dir_ / (name + ".glb"); }
 
-Result<Repository> Repository::open(const fs::path& dir, bool create) {
-  const fs::path index = dir / "index.sqlite";
+namespace {
+
+constexpr const char* kStaging = ".chimera-staging";
+
+std::string file_hash(const fs::path& p) {
+  auto bytes = read_file_bytes(p);
+  if (!bytes) throw std::runtime_error(bytes.error().what());
+  return sha256_hex(std::string(bytes->begin(), bytes->end()));
+}
+
+// Removes what an interrupted write of this repository left, and nothing else: the staging
+// folder's files, temporary files of core/file's pattern, and pending files whose content is
+// exactly what the pending row recorded. Call under the DirLock.
+void recover_interrupted_writes(sqlite3* db, const fs::path& dir) {
   std::error_code ec;
-  if (!fs::exists(index, ec)) {
-    if (!create) return bad_input(dir.string(), "not a chimera repository (no index.sqlite)");
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) return bad_input(dir.string(), "exists and is not a directory");
-    fs::create_directories(dir, ec);
-    if (ec) return bad_input(dir.string(), "cannot create repository directory: " + ec.message());
+  WriteTransaction tx(db);
+  bool any = false;
+  {
+    Stmt p(db, "SELECT file, glb_hash FROM pending");
+    while (p.step()) {
+      any = true;
+      const fs::path f = dir / p.text(0);
+      Stmt q(db, "SELECT 1 FROM entries WHERE name = ?");
+      q.bind(1, f.stem().string());
+      if (!q.step() && fs::is_regular_file(f, ec) && file_hash(f) == p.text(1)) fs::remove(f, ec);
+    }
   }
+  if (any) exec(db, "DELETE FROM pending");  // no write (and no change of the file) when none
+  for (fs::directory_iterator it(dir / kStaging, ec), end; !ec && it != end; it.increment(ec)) fs::remove(it->path(), ec);
+  ec.clear();
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (is_temporary_sibling(it->path().filename().string()) && it->is_regular_file(ec)) fs::remove(it->path(), ec);
+  tx.commit();
+}
+
+// The schema version of an index, or an InputError that says the file is corrupt or not ours.
+int schema_version(sqlite3* db, const fs::path& dir) {
+  sqlite3_stmt* s = nullptr;
+  const int rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = 'schema_version'", -1, &s, nullptr);
+  int version = -1;
+  if (rc == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) {
+    const auto* t = sqlite3_column_text(s, 0);
+    version = t ? std::atoi(reinterpret_cast<const char*>(t)) : -1;
+  }
+  const int code = sqlite3_errcode(db);
+  const std::string msg = sqlite3_errmsg(db);
+  sqlite3_finalize(s);
+  if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT)
+    throw InputError("index is corrupt (" + msg + "); rebuild it from the entries with `chimera repo reindex " +
+                     dir.string() + "`");
+  if (rc != SQLITE_OK) {
+    // An index with no tables at all is one whose creation was interrupted (or an empty file):
+    // there is nothing in it to lose, so it is made a chimera index.
+    sqlite3_stmt* c = nullptr;
+    bool empty = false;
+    if (sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master", -1, &c, nullptr) == SQLITE_OK &&
+        sqlite3_step(c) == SQLITE_ROW)
+      empty = sqlite3_column_int(c, 0) == 0;
+    sqlite3_finalize(c);
+    if (empty) return 0;
+  }
+  if (rc != SQLITE_OK || version < 1)
+    throw InputError("index.sqlite is not a chimera repository index (" + (rc != SQLITE_OK ? msg : "no schema version") +
+                     ")");
+  return version;
+}
+
+}  // namespace
+
+Result<Repository> Repository::open_index(const fs::path& dir, const fs::path& index, bool create) {
   auto db = std::make_unique<Db>();
   if (sqlite3_open_v2(index.c_str(), &db->handle, SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0),
                       nullptr) != SQLITE_OK)
@@ -199,81 +161,128 @@ Result<Repository> Repository::open(const fs::path& dir, bool create) {
                                          (db->handle ? sqlite3_errmsg(db->handle) : "out of memory"));
   return guard(index.string(), [&]() -> Repository {
     sqlite3_busy_timeout(db->handle, 30000);
+    const int v = create ? 0 : schema_version(db->handle, dir);  // 0: a new index
+    if (v > detail::kSchemaVersion)
+      throw InputError("index has schema version " + std::to_string(v) + ", newer than this chimera supports");
     exec(db->handle, "PRAGMA foreign_keys = ON");
     exec(db->handle, "PRAGMA synchronous = FULL");
-    {
+    if (v != detail::kSchemaVersion) {  // a new index, or an older one to migrate (additive tables)
       WriteTransaction tx(db->handle);
-      exec(db->handle, kSchema);
-      Stmt v(db->handle, "SELECT value FROM meta WHERE key = 'schema_version'");
-      if (v.step()) {
-        if (std::stoi(v.text(0)) > kSchemaVersion)
-          throw InputError("index has schema version " + v.text(0) + ", newer than this chimera supports");
-      } else {
-        Stmt ins(db->handle, "INSERT INTO meta(key, value) VALUES('schema_version', ?)");
-        ins.bind(1, std::to_string(kSchemaVersion)).step();
-      }
-      // Under the write lock no other process is between rename and commit, so every glb without a
-      // row and every temporary file is debris of an interrupted write.
-      for (const auto& e : fs::directory_iterator(dir)) {
-        const std::string f = e.path().filename().string();
-        if (f.size() > 1 && f[0] == '.' && f.find(".tmp-") != std::string::npos) {
-          fs::remove(e.path(), ec);
-        } else if (e.path().extension() == ".glb") {
-          Stmt q(db->handle, "SELECT 1 FROM entries WHERE name = ?");
-          q.bind(1, e.path().stem().string());
-          if (!q.step()) fs::remove(e.path(), ec);
-        }
-      }
+      exec(db->handle, detail::kSchema);
+      Stmt ins(db->handle, "INSERT OR REPLACE INTO meta(key, value) VALUES('schema_version', ?)");
+      ins.bind(1, std::to_string(detail::kSchemaVersion)).step();
       tx.commit();
     }
     return Repository(dir, std::move(db));
   });
 }
 
-Status Repository::add(const RiggedModel& model, const EntryRecord& rec) {
-  if (!valid_name(rec.name))
-    return bad_input(rec.name, "invalid entry name (use letters, digits, '_', '-', '.'; at most 64)");
-  const fs::path glb = glb_path(rec.name);
+Result<Repository> Repository::open(const fs::path& dir, bool create) {
+  const FolderState st = inspect_folder(dir);
+  if (std::string why = folder_refusal(dir, st, create); !why.empty()) return bad_input(dir.string(), why);
+  std::error_code ec;
+  if (st.kind != FolderKind::Repository) {
+    fs::create_directories(dir, ec);
+    if (ec) return bad_input(dir.string(), "cannot create repository directory: " + ec.message());
+  }
+  auto lock = DirLock::acquire(dir);
+  if (!lock) return lock.error();
+  auto r = open_index(dir, dir / "index.sqlite", st.kind != FolderKind::Repository);
+  if (!r) return r;
+  if (Status s = guard(dir.string(), [&] { recover_interrupted_writes(r->db_->handle, dir); }); !s) return s.error();
+  return r;
+}
+
+Result<Repository> Repository::init(const fs::path& dir, bool adopt) {
+  const FolderState st = inspect_folder(dir);
+  if (st.kind == FolderKind::NotDirectory) return bad_input(dir.string(), "exists and is not a directory");
+  if (!adopt && (st.kind == FolderKind::Foreign || st.kind == FolderKind::EntriesNoIndex))
+    return bad_input(dir.string(), "is not empty (" + std::to_string(st.other_files + st.entry_files.size()) +
+                                       " item(s)); add --adopt to make a repository of the models in it");
+  if (st.kind == FolderKind::Repository) return open(dir, false);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return bad_input(dir.string(), "cannot create repository directory: " + ec.message());
+  auto lock = DirLock::acquire(dir);
+  if (!lock) return lock.error();
+  return open_index(dir, dir / "index.sqlite", true);
+}
+
+void Repository::insert_rows(const EntryRecord& rec, const std::string& glb_hash) {
+  sqlite3* db = db_->handle;
+  Stmt e(db,
+         "INSERT INTO entries(name, class, source_file, source_hash, glb_hash, vertices, triangles, joints, clips, "
+         "unit_scale, ingest_seconds, timings, report) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  e.bind(1, rec.name).bind(2, rec.character_class).bind(3, rec.source_file).bind(4, rec.source_hash);
+  e.bind(5, glb_hash).bind(6, rec.vertices).bind(7, rec.triangles);
+  e.bind(8, rec.joints).bind(9, rec.clips).bind(10, rec.unit_scale);
+  e.bind(11, rec.ingest_seconds).bind(12, rec.timings_json).bind(13, rec.report_json);
+  e.step();
+  for (size_t i = 0; i < rec.parts.size(); ++i) {
+    const auto& p = rec.parts[i];
+    Stmt ps(db, "INSERT INTO parts(entry, idx, label, joint_chain, loop_sizes, area, volume) VALUES(?,?,?,?,?,?,?)");
+    ps.bind(1, rec.name).bind(2, static_cast<int>(i)).bind(3, p.label).bind(4, json(p.joint_chain).dump());
+    ps.bind(5, json(p.loop_sizes).dump()).bind(6, p.area).bind(7, p.volume);
+    ps.step();
+  }
+  if (rec.symmetry) {
+    const auto& y = *rec.symmetry;
+    Stmt ys(db, "INSERT INTO symmetry(entry, nx, ny, nz, offset, error) VALUES(?,?,?,?,?,?)");
+    ys.bind(1, rec.name).bind(2, y.normal.x()).bind(3, y.normal.y()).bind(4, y.normal.z());
+    ys.bind(5, y.offset).bind(6, y.error);
+    ys.step();
+  }
+}
+
+Status Repository::add(const RiggedModel& model, const EntryRecord& record) {
+  if (!valid_name(record.name))
+    return bad_input(record.name, "invalid entry name (use letters, digits, '_', '-', '.'; at most 64)");
+  const fs::path glb = glb_path(record.name);
+  auto lock = DirLock::acquire(dir_);
+  if (!lock) return lock.error();
   return guard(glb.string(), [&]() -> Status {
     sqlite3* db = db_->handle;
-    WriteTransaction tx(db);
+    std::error_code ec;
     {
       Stmt q(db, "SELECT 1 FROM entries WHERE name = ?");
-      q.bind(1, rec.name);
-      if (q.step()) throw InputError("an entry named '" + rec.name + "' exists already (choose another --name)");
+      q.bind(1, record.name);
+      if (q.step())
+        throw InputError("an entry named '" + record.name + "' exists already (choose another --name)");
     }
-    if (Status s = io::save_model(model, glb); !s) return s;
-    auto bytes = read_file_bytes(glb);
-    if (!bytes) return bytes.error();
-    const std::string glb_hash = sha256_hex(std::string(bytes->begin(), bytes->end()));
-
-    Stmt e(db,
-           "INSERT INTO entries(name, class, source_file, source_hash, glb_hash, vertices, triangles, joints, clips, "
-           "unit_scale, ingest_seconds, timings, report) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    e.bind(1, rec.name).bind(2, rec.character_class).bind(3, rec.source_file).bind(4, rec.source_hash);
-    e.bind(5, glb_hash).bind(6, model.mesh.num_vertices()).bind(7, model.mesh.num_faces());
-    e.bind(8, model.skeleton.size()).bind(9, static_cast<int>(model.clips.size())).bind(10, rec.unit_scale);
-    e.bind(11, rec.ingest_seconds).bind(12, rec.timings_json).bind(13, rec.report_json);
-    e.step();
-    for (size_t i = 0; i < rec.parts.size(); ++i) {
-      const auto& p = rec.parts[i];
-      Stmt ps(db, "INSERT INTO parts(entry, idx, label, joint_chain, loop_sizes, area, volume) VALUES(?,?,?,?,?,?,?)");
-      ps.bind(1, rec.name).bind(2, static_cast<int>(i)).bind(3, p.label).bind(4, json(p.joint_chain).dump());
-      ps.bind(5, json(p.loop_sizes).dump()).bind(6, p.area).bind(7, p.volume);
-      ps.step();
+    if (fs::exists(glb, ec))
+      throw InputError("a file of that name that is not an entry of this repository is in the folder (choose another --name)");
+    EntryRecord rec = record;
+    rec.vertices = model.mesh.num_vertices();
+    rec.triangles = model.mesh.num_faces();
+    rec.joints = model.skeleton.size();
+    rec.clips = static_cast<int>(model.clips.size());
+    const EntryProvenance prov{rec.name, rec.source_hash, rec.ingest_seconds, rec.timings_json, rec.report_json};
+    const bool has_prov = model.meta.entry && model.meta.entry->name == prov.name &&
+                          model.meta.entry->source_hash == prov.source_hash;
+    RiggedModel copy;
+    if (!has_prov) {
+      copy = model;
+      copy.meta.entry = prov;
     }
-    if (rec.symmetry) {
-      const auto& y = *rec.symmetry;
-      Stmt ys(db, "INSERT INTO symmetry(entry, nx, ny, nz, offset, error) VALUES(?,?,?,?,?,?)");
-      ys.bind(1, rec.name).bind(2, y.normal.x()).bind(3, y.normal.y()).bind(4, y.normal.z());
-      ys.bind(5, y.offset).bind(6, y.error);
-      ys.step();
+    const fs::path staged = dir_ / kStaging / glb.filename();
+    fs::create_directories(staged.parent_path(), ec);
+    if (Status s = io::save_model(has_prov ? model : copy, staged); !s) return s;
+    const std::string glb_hash = file_hash(staged);
+    {
+      WriteTransaction tx(db);
+      Stmt p(db, "INSERT OR REPLACE INTO pending(file, glb_hash) VALUES(?, ?)");
+      p.bind(1, glb.filename().string()).bind(2, glb_hash).step();
+      tx.commit();
     }
     try {
+      WriteTransaction tx(db);
+      fs::rename(staged, glb);
+      insert_rows(rec, glb_hash);
+      Stmt d(db, "DELETE FROM pending WHERE file = ?");
+      d.bind(1, glb.filename().string()).step();
       tx.commit();
     } catch (...) {
-      std::error_code ec;
-      fs::remove(glb, ec);
+      recover_interrupted_writes(db, dir_);
       throw;
     }
     return Status();
@@ -281,16 +290,25 @@ Status Repository::add(const RiggedModel& model, const EntryRecord& rec) {
 }
 
 Status Repository::remove(const std::string& name) {
+  auto lock = DirLock::acquire(dir_);
+  if (!lock) return lock.error();
   return guard(dir_.string(), [&]() -> Status {
     sqlite3* db = db_->handle;
-    WriteTransaction tx(db);
-    Stmt d(db, "DELETE FROM entries WHERE name = ?");
-    d.bind(1, name).step();
-    if (sqlite3_changes(db) == 0) throw InputError("no entry named '" + name + "'");
-    tx.commit();
-    // A kill here leaves an orphan glb, which the next open() removes.
-    std::error_code ec;
-    fs::remove(glb_path(name), ec);
+    const std::string file = glb_path(name).filename().string();
+    {
+      WriteTransaction tx(db);
+      Stmt h(db, "SELECT glb_hash FROM entries WHERE name = ?");
+      h.bind(1, name);
+      if (!h.step()) throw InputError("no entry named '" + name + "'");
+      // The file is recorded as pending removal in the same transaction, so a kill before the
+      // unlink leaves a pending row that the next open() completes.
+      Stmt p(db, "INSERT OR REPLACE INTO pending(file, glb_hash) VALUES(?, ?)");
+      p.bind(1, file).bind(2, h.text(0)).step();
+      Stmt d(db, "DELETE FROM entries WHERE name = ?");
+      d.bind(1, name).step();
+      tx.commit();
+    }
+    recover_interrupted_writes(db, dir_);
     return Status();
   });
 }
@@ -328,7 +346,9 @@ Result<RiggedModel> Repository::load(const std::string& name) const {
   if (!rec.value()) return bad_input(dir_.string(), "no entry named '" + name + "'");
   io::LoadOptions lo;
   lo.sibling_animations = false;
-  return io::load_model(glb_path(name), lo);
+  auto m = io::load_model(glb_path(name), lo);
+  if (m) m->meta.entry.reset();
+  return m;
 }
 
 Result<VerifyReport> Repository::verify() const {
