@@ -93,6 +93,14 @@ struct ServeArgs {
   int max_upload_mb = 64;
   int workers = 1;
   bool json = false;
+  // The studio's limits; defaults and reasons in app/server/studio.hpp and jobs.hpp
+  // (docs/HARDENING.md lists them with the tests that hold them).
+  long max_triangles = 4'000'000;  // as `chimera ingest --max-triangles`
+  int job_timeout = 600;           // seconds a job may run (0: no limit)
+  int max_queued = 8;              // jobs waiting for a worker; 429 past it
+  double keep_hours = 24;          // finished jobs older than this are removed with their files (0: kept)
+  std::string token;               // required off loopback; "auto": generated and printed
+  std::vector<std::string> allow_hosts;  // more Host names clients may use
 };
 int run_serve(const ServeArgs& a);
 struct AnimateArgs {

@@ -110,11 +110,26 @@ int main(int argc, char** argv) {
   auto* cs = app.add_subcommand("serve", "Serve the studio, a web application over a repository, until Ctrl-C");
   cs->add_option("--repo", serve.repo, "Repository directory (created when missing)")->required();
   cs->add_option("--port", serve.port, "TCP port; 0 picks a free one")->check(CLI::Range(0, 65535));
-  cs->add_option("--host", serve.host, "Address to bind (default loopback; the studio has no authentication)");
+  cs->add_option("--host", serve.host, "Address to bind (default loopback; any other address needs --token)");
+  cs->add_option("--token", serve.token,
+                 "Every API request must carry this token (Authorization: Bearer TOKEN, or the cookie the printed "
+                 "address /?token=TOKEN sets); 'auto' generates one and prints it. Required off loopback");
+  cs->add_option("--allow-host", serve.allow_hosts,
+                 "A Host name clients may use besides loopback and this machine's addresses (repeatable)");
   cs->add_option("--web", serve.web, "Front end directory (default: the build's web/)");
   cs->add_option("--data", serve.data, "Directory whose **.bvh motions the creature view offers (default: $CHIMERA_DATA_DIR, else the build's data/)");
   cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
   cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
+  cs->add_option("--max-triangles", serve.max_triangles,
+                 "Refuse uploads with more triangles than this (0: no limit; as chimera ingest)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cs->add_option("--job-timeout", serve.job_timeout, "Seconds a job may run before it is stopped (0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0, 7 * 24 * 3600));
+  cs->add_option("--max-queued", serve.max_queued, "Jobs that may wait for a worker; more get 429")
+      ->capture_default_str()->check(CLI::Range(1, 10000));
+  cs->add_option("--keep-hours", serve.keep_hours,
+                 "Finished jobs older than this are removed with their files (0: kept)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
   cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");
   AnimateArgs animate;
   auto* ca = app.add_subcommand("animate",

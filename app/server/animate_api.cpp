@@ -128,7 +128,7 @@ json AnimateApi::describe(const Motion& m) {
 }
 
 std::optional<ApiReply> AnimateApi::handle(const std::string& m, const std::vector<std::string>& seg,
-                                           const std::string& raw_target, const std::string& body) {
+                                           const std::string& raw_target, const nlohmann::json& body) {
   const size_t n = seg.size();
   const bool get = m == "GET" || m == "HEAD";
   if (n == 2 && seg[1] == "animate") {
@@ -149,9 +149,8 @@ std::optional<ApiReply> AnimateApi::handle(const std::string& m, const std::vect
   return std::nullopt;
 }
 
-ApiReply AnimateApi::post_animate(const std::string& text, const std::string& raw_target) {
-  json b = json::parse(text, nullptr, false);
-  if (b.is_discarded()) return error(400, "the body is not JSON");
+ApiReply AnimateApi::post_animate(const json& body, const std::string& raw_target) {
+  json b = body;  // a copy: operator[] below may add the keys it looks up
   if (!b.is_object()) return error(400, "the body must be a JSON object");
   for (const auto& [k, v] : b.items())
     if (k != "name" && k != "evo" && k != "mode" && k != "bvh")
@@ -241,7 +240,7 @@ ApiReply AnimateApi::post_animate(const std::string& text, const std::string& ra
   std::shared_future<std::string> id_future = id_promise->get_future().share();
   const fs::path root = out_dir_;
   const json source = b.contains("name") ? json{{"name", who}} : json{{"evo", params["evo"]}};
-  const std::string id = jobs_.submit("animate", params, [m, a, root, stem, source, bvh_name, id_future](const JobContext& ctx)
+  const auto id = jobs_.submit("animate", params, [m, a, root, stem, source, bvh_name, id_future](const JobContext& ctx)
                                                               -> Result<json> {
     const std::string jid = id_future.get();
     ctx.check_cancel();
@@ -277,9 +276,10 @@ ApiReply AnimateApi::post_animate(const std::string& text, const std::string& ra
     r["clip_list"] = json::array();
     for (const Clip& c : m->clips) r["clip_list"].push_back({{"name", c.name}, {"duration", c.duration()}});
     return r;
-  });
-  id_promise->set_value(id);
-  return ApiReply{202, {{"job", id}, {"url", "/api/jobs/" + id}, {"name", stem}}, {}, {}};
+  }, {}, [](const std::string& jid) { return JobPaths{{"animation/.tmp-" + jid}, {"animation/" + jid}}; });
+  if (!id) return error(429, api::kQueueFull);
+  id_promise->set_value(*id);
+  return ApiReply{202, {{"job", *id}, {"url", "/api/jobs/" + *id}, {"name", stem}}, {}, {}};
 }
 
 ApiReply AnimateApi::get_file(const std::string& id, const std::string& leaf, const std::string& raw_target) {

@@ -41,7 +41,7 @@ class AnimateApi {
 
   // Answers /api/animate, GET /api/bvh and /api/animation/...; nullopt for any other path.
   std::optional<ApiReply> handle(const std::string& method, const std::vector<std::string>& seg,
-                                 const std::string& raw_target, const std::string& body);
+                                 const std::string& raw_target, const nlohmann::json& body);
 
   // POST /api/bvh: stores `content` as DIR/studio/bvh/FILE once io::load_model reads it as a BVH
   // with motion. filename: already reduced to a safe last component; given: as the client sent it.
@@ -55,7 +55,7 @@ class AnimateApi {
   };
   std::vector<Motion> motions();
   nlohmann::json describe(const Motion& m);
-  ApiReply post_animate(const std::string& body, const std::string& raw_target);
+  ApiReply post_animate(const nlohmann::json& body, const std::string& raw_target);
   ApiReply get_file(const std::string& id, const std::string& leaf, const std::string& raw_target);
 
   std::filesystem::path studio_dir_, out_dir_, bvh_dir_, repo_dir_, data_dir_;

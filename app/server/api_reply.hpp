@@ -25,6 +25,10 @@ inline ApiReply error(int status, const std::string& message) {
   return {status, {{"error", message}, {"status", status}}, {}, {}};
 }
 
+// The 429 of every route that queues a job once JobLimits::max_queued jobs wait.
+inline constexpr const char* kQueueFull =
+    "the job queue is full (chimera serve --max-queued): try again when a job has finished";
+
 inline ApiReply not_allowed(const std::string& method, const std::string& path, const std::string& allow) {
   ApiReply r = error(405, method + " is not allowed on " + path + " (use " + allow + ")");
   r.allow = allow;

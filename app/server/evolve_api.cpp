@@ -119,6 +119,8 @@ EvolutionApi::EvolutionApi(fs::path studio_dir, JobManager& jobs, std::mutex& re
   for (const auto& e : fs::directory_iterator(runs_, ec))
     if (!JobManager::valid_id(e.path().filename().string())) stale.push_back(e.path());
   for (const auto& p : stale) fs::remove_all(p, ec);
+  // The run the view shows outlives its job's history (--keep-hours): it is the user's work.
+  jobs_.keep_when([this](const std::string& rel) { return rel == "evolution/runs/" + current_run(); });
 }
 
 std::string EvolutionApi::current_run() {
@@ -148,7 +150,7 @@ std::vector<int> EvolutionApi::selection_for(const std::string& run) {
 }
 
 std::optional<ApiReply> EvolutionApi::handle(const std::string& m, const std::vector<std::string>& seg,
-                                             const std::string& raw_target, const std::string& body) {
+                                             const std::string& raw_target, const nlohmann::json& body) {
   const size_t n = seg.size();
   const bool get = m == "GET" || m == "HEAD";
   if (n == 2 && seg[1] == "evolve") {
@@ -175,10 +177,9 @@ std::optional<ApiReply> EvolutionApi::handle(const std::string& m, const std::ve
   return error(404, "no API endpoint /api/" + seg[1] + "/" + (n > 2 ? seg[2] : std::string()));
 }
 
-ApiReply EvolutionApi::post_evolve(const std::string& text) {
-  json b = json::parse(text, nullptr, false);
-  if (b.is_discarded()) return error(400, "the body is not JSON");
-  if (!b.is_object()) return error(400, "the body must be a JSON object");
+ApiReply EvolutionApi::post_evolve(const json& body) {
+  if (!body.is_object()) return error(400, "the body must be a JSON object");
+  json b = body;  // a copy: operator[] below may add the keys it looks up
   for (const auto& [k, v] : b.items())
     if (k != "from" && k != "select" && k != "run" && k != "count" && k != "generations" && k != "seed")
       return error(400, "unknown field \"" + k + "\" (from, select, run, count, generations, seed)");
@@ -227,7 +228,7 @@ ApiReply EvolutionApi::post_evolve(const std::string& text) {
       resolved = *r;
     }
     const json params = {{"from", resolved}, {"count", count}, {"seed", seed}, {"generations", gens}, {"run", run}};
-    const std::string id = jobs_.submit("evolve", params, [this, resolved, count, seed, gens, run](const JobContext& ctx)
+    const auto id = jobs_.submit("evolve", params, [this, resolved, count, seed, gens, run](const JobContext& ctx)
                                                               -> Result<json> {
       std::vector<EvolveInput> inputs;
       {
@@ -245,8 +246,9 @@ ApiReply EvolutionApi::post_evolve(const std::string& text) {
       if (!r) return r.error();
       set_current(run);
       return job_result(run, *r);
-    });
-    return {202, {{"job", id}, {"url", "/api/jobs/" + id}, {"run", run}}, {}, {}};
+    }, {}, [run](const std::string&) { return JobPaths{{}, {"evolution/runs/" + run}}; });
+    if (!id) return error(429, api::kQueueFull);
+    return {202, {{"job", *id}, {"url", "/api/jobs/" + *id}, {"run", run}}, {}, {}};
   }
 
   if (b.contains("count")) return error(400, "\"count\" is the run's (set when it started); leave it out with \"select\"");
@@ -268,7 +270,7 @@ ApiReply EvolutionApi::post_evolve(const std::string& text) {
     return error(400, "this run stopped (diversity below the threshold): select shapes to go on");
   const json params = {{"select", *ids}, {"base", base}, {"generations", gens}, {"run", run}};
   const std::vector<int> selected = *ids;
-  const std::string id = jobs_.submit("evolve", params, [this, base, selected, gens, run](const JobContext& ctx)
+  const auto id = jobs_.submit("evolve", params, [this, base, selected, gens, run](const JobContext& ctx)
                                                             -> Result<json> {
     // The base is never written: the job evolves a clone and renames it into place when done.
     const fs::path work = runs_ / (".job-" + run), target = runs_ / run;
@@ -298,8 +300,11 @@ ApiReply EvolutionApi::post_evolve(const std::string& text) {
     }
     set_current(run);
     return job_result(run, *r);
+  }, {}, [run](const std::string&) {
+    return JobPaths{{"evolution/runs/.job-" + run}, {"evolution/runs/" + run}};
   });
-  return {202, {{"job", id}, {"url", "/api/jobs/" + id}, {"run", run}, {"base", base}}, {}, {}};
+  if (!id) return error(429, api::kQueueFull);
+  return {202, {{"job", *id}, {"url", "/api/jobs/" + *id}, {"run", run}, {"base", base}}, {}, {}};
 }
 
 ApiReply EvolutionApi::get_evolution() {
@@ -329,9 +334,8 @@ ApiReply EvolutionApi::get_evolution() {
   return {200, out, {}, {}};
 }
 
-ApiReply EvolutionApi::put_selection(const std::string& text) {
-  json b = json::parse(text, nullptr, false);
-  if (b.is_discarded()) return error(400, "the body is not JSON");
+ApiReply EvolutionApi::put_selection(const json& body) {
+  json b = body;  // a copy: operator[] below may add the keys it looks up
   if (!b.is_object() || !b.contains("selected")) return error(400, "selection needs \"selected\": an array of shape ids");
   auto ids = id_list(b["selected"]);
   if (!ids) return error(400, "\"selected\" must be an array of shape ids (non-negative integers)");

@@ -36,18 +36,19 @@ class EvolutionApi {
   EvolutionApi(std::filesystem::path studio_dir, JobManager& jobs, std::mutex& repo_mu, repo::Repository& repository);
 
   // Answers /api/evolve and /api/evolution/...; nullopt for any other path. seg: the path's
-  // segments ("api", ...); raw_target: the request target before decoding (traversal checks).
+  // segments ("api", ...); raw_target: the request target before decoding (traversal checks);
+  // body: the request's JSON as io::parse_json_body read it (null for an empty body).
   std::optional<ApiReply> handle(const std::string& method, const std::vector<std::string>& seg,
-                                 const std::string& raw_target, const std::string& body);
+                                 const std::string& raw_target, const nlohmann::json& body);
 
   // The glb of shape `id` of the current run (the reply's file) and, in *name, the shape's name;
   // otherwise an error reply: 409 with no run, 404 for a shape the run does not have.
   ApiReply current_shape_glb(int id, const std::string& raw_target, std::string* name);
 
  private:
-  ApiReply post_evolve(const std::string& body);
+  ApiReply post_evolve(const nlohmann::json& body);
   ApiReply get_evolution();
-  ApiReply put_selection(const std::string& body);
+  ApiReply put_selection(const nlohmann::json& body);
   ApiReply get_file(const std::string& run, const std::string& leaf, const std::string& raw_target);
 
   std::string current_run();

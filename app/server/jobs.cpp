@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -62,9 +63,25 @@ struct JobManager::Job {
   std::optional<Error> error;
   double created = 0, started = 0, ended = 0;
   std::atomic<bool> cancel{false};
+  bool timed_out = false;  // the cancel came from the time limit: the job ends failed, not cancelled
+  JobPaths paths;
   JobFn fn;
   std::function<void()> on_finish;
 };
+
+namespace {
+
+json strings_json(const std::vector<std::string>& v) { return json(v); }
+
+std::vector<std::string> strings_of(const json& j, const char* key) {
+  std::vector<std::string> out;
+  if (j.contains(key) && j[key].is_array())
+    for (const auto& v : j[key])
+      if (v.is_string()) out.push_back(v.get<std::string>());
+  return out;
+}
+
+}  // namespace
 
 bool JobManager::valid_id(const std::string& id) {
   return id.size() == 16 && std::all_of(id.begin(), id.end(), [](char c) {
@@ -72,7 +89,8 @@ bool JobManager::valid_id(const std::string& id) {
          });
 }
 
-JobManager::JobManager(fs::path state_dir, int workers) : dir_(std::move(state_dir)) {
+JobManager::JobManager(fs::path studio_dir, int workers, JobLimits limits)
+    : root_(std::move(studio_dir)), dir_(root_ / "jobs"), limits_(limits) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   // Jobs of an earlier run: finished ones are shown as they were; unfinished ones cannot resume
@@ -91,13 +109,21 @@ JobManager::JobManager(fs::path state_dir, int workers) : dir_(std::move(state_d
       job->progress = j.value("progress", 0.0);
       job->step = j.value("step", "");
       job->result = j.value("result", json());
-      if (j.contains("error") && j["error"].is_object())
-        job->error = Error{j["error"].value("kind", "bad_input") == "internal" ? ErrorKind::Internal : ErrorKind::BadInput,
-                           j["error"].value("file", ""), j["error"].value("message", "")};
+      if (j.contains("error") && j["error"].is_object()) {
+        const std::string kind = j["error"].value("kind", "bad_input");
+        job->error = Error{kind == "bad_input" ? ErrorKind::BadInput : ErrorKind::Internal, j["error"].value("file", ""),
+                           j["error"].value("message", "")};
+        job->timed_out = kind == "timeout";
+      }
+      job->paths.temp = strings_of(j, "temp");
+      job->paths.output = strings_of(j, "output");
       job->created = j.value("created", 0.0);
       job->started = j.value("started", 0.0);
       job->ended = j.value("ended", 0.0);
       if (!finished(job->state)) {
+        // Killed while it waited or ran: what it was writing is partial.
+        remove_paths(job->paths.temp);
+        remove_paths(job->paths.output);
         job->state = JobState::Interrupted;
         job->ended = now_seconds();
         persist(*job);
@@ -108,19 +134,64 @@ JobManager::JobManager(fs::path state_dir, int workers) : dir_(std::move(state_d
     }
   }
   for (int i = 0; i < std::max(1, workers); ++i) threads_.emplace_back([this] { worker(); });
+  watchdog_ = std::thread([this] { watchdog(); });
 }
 
 JobManager::~JobManager() {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    stopping_ = true;
-    for (auto& [id, job] : jobs_) job->cancel = true;
-  }
-  cv_.notify_all();
-  for (auto& t : threads_) t.join();
+  if (!joined_) shutdown(std::chrono::steady_clock::time_point::max());
 }
 
-std::string JobManager::submit(const std::string& kind, json params, JobFn fn, std::function<void()> on_finish) {
+bool JobManager::shutdown(std::chrono::steady_clock::time_point deadline) {
+  std::vector<std::shared_ptr<Job>> queued;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (joined_) return true;
+    stopping_ = true;
+    for (auto& [id, job] : jobs_) {
+      if (finished(job->state)) continue;
+      job->cancel = true;
+      if (job->state == JobState::Queued) queued.push_back(job);
+    }
+    queue_.clear();
+  }
+  cv_.notify_all();
+  stop_cv_.notify_all();
+  // Jobs that never started end here, as a cancel of a queued job does.
+  for (const auto& job : queued) {
+    std::function<void()> cleanup;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      cleanup = std::move(job->on_finish);
+      job->on_finish = nullptr;
+    }
+    end_unstarted(job, cleanup);
+  }
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    auto idle = [&] { return running_ == 0; };
+    if (deadline == std::chrono::steady_clock::time_point::max()) idle_cv_.wait(lock, idle);
+    else if (!idle_cv_.wait_until(lock, deadline, idle)) return false;
+  }
+  for (auto& t : threads_) t.join();
+  watchdog_.join();
+  joined_ = true;
+  return true;
+}
+
+void JobManager::abandon_running() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto& [id, job] : jobs_) {
+    if (job->state != JobState::Running) continue;
+    remove_paths(job->paths.temp);
+    remove_paths(job->paths.output);
+    job->state = JobState::Interrupted;
+    job->ended = now_seconds();
+    persist(*job);
+  }
+}
+
+std::optional<std::string> JobManager::submit(const std::string& kind, json params, JobFn fn,
+                                              std::function<void()> on_finish, JobPathsFn paths) {
   auto job = std::make_shared<Job>();
   job->kind = kind;
   job->params = std::move(params);
@@ -129,8 +200,13 @@ std::string JobManager::submit(const std::string& kind, json params, JobFn fn, s
   job->created = now_seconds();
   {
     std::lock_guard<std::mutex> lock(mu_);
+    const auto waiting = std::count_if(queue_.begin(), queue_.end(), [](const auto& j) {
+      return j->state == JobState::Queued && !j->cancel;
+    });
+    if (stopping_ || waiting >= limits_.max_queued) return std::nullopt;
     do job->id = random_id();
     while (jobs_.count(job->id));
+    if (paths) job->paths = paths(job->id);
     jobs_[job->id] = job;
     queue_.push_back(job);
     persist(*job);
@@ -172,14 +248,20 @@ JobManager::CancelOutcome JobManager::cancel(const std::string& id) {
     cleanup = std::move(job->on_finish);
     job->on_finish = nullptr;
   }
+  end_unstarted(job, cleanup);
+  return CancelOutcome::Requested;
+}
+
+void JobManager::end_unstarted(const std::shared_ptr<Job>& job, const std::function<void()>& cleanup) {
   // Cleanup first, so that a client that sees the final state also sees its effects.
   if (cleanup) cleanup();
+  remove_paths(job->paths.temp);
+  remove_paths(job->paths.output);
   std::lock_guard<std::mutex> lock(mu_);
   job->state = JobState::Cancelled;
   job->ended = now_seconds();
   job->fn = nullptr;
   persist(*job);
-  return CancelOutcome::Requested;
 }
 
 void JobManager::worker() {
@@ -194,9 +276,84 @@ void JobManager::worker() {
       if (job->cancel || job->state != JobState::Queued) continue;  // cancel() finishes it
       job->state = JobState::Running;
       job->started = now_seconds();
+      ++running_;
       persist(*job);
     }
     run(job);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      --running_;
+    }
+    idle_cv_.notify_all();
+  }
+}
+
+// Cancels jobs past the time limit (checked 5 times a second) and prunes the history hourly.
+void JobManager::watchdog() {
+  auto last_prune = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stop_cv_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; })) {
+    const double now = now_seconds();
+    for (auto& [id, job] : jobs_)
+      if (job->state == JobState::Running && limits_.timeout_s > 0 && !job->cancel &&
+          now - job->started > limits_.timeout_s) {
+        job->timed_out = true;
+        job->cancel = true;
+      }
+    if (std::chrono::steady_clock::now() - last_prune > std::chrono::hours(1)) {
+      last_prune = std::chrono::steady_clock::now();
+      lock.unlock();
+      prune_history();
+      lock.lock();
+    }
+  }
+}
+
+void JobManager::prune_history() {
+  if (limits_.keep_hours <= 0) return;
+  const double before = now_seconds() - limits_.keep_hours * 3600.0;
+  std::vector<std::shared_ptr<Job>> old;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto it = jobs_.begin(); it != jobs_.end();) {
+      if (finished(it->second->state) && it->second->ended < before) {
+        old.push_back(it->second);
+        it = jobs_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  std::function<bool(const std::string&)> keep;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    keep = keep_;
+  }
+  for (const auto& job : old) {
+    std::vector<std::string> out;
+    for (const auto& p : job->paths.output)
+      if (!keep || !keep(p)) out.push_back(p);
+    remove_paths(out);
+    std::error_code ec;
+    fs::remove(dir_ / (job->id + ".json"), ec);
+  }
+}
+
+void JobManager::keep_when(std::function<bool(const std::string&)> keep) {
+  std::lock_guard<std::mutex> lock(mu_);
+  keep_ = std::move(keep);
+}
+
+// Paths from a job file may have been edited by hand: only plain relative paths under the studio
+// directory are removed, never a link's target.
+void JobManager::remove_paths(const std::vector<std::string>& rel) const {
+  for (const std::string& r : rel) {
+    const fs::path p(r);
+    bool plain = !r.empty() && p.is_relative();
+    for (const auto& part : p) plain = plain && part != ".." && part != "." && !part.empty();
+    if (!plain) continue;
+    std::error_code ec;
+    fs::remove_all(root_ / p, ec);
   }
 }
 
@@ -222,10 +379,17 @@ void JobManager::run(const std::shared_ptr<Job>& job) {
   }
   // Cleanup before the final state, so that a client that sees the state also sees its effects.
   if (job->on_finish) job->on_finish();
+  remove_paths(job->paths.temp);
+  const bool done = !cancelled && r && r->ok();
+  if (!done) remove_paths(job->paths.output);
   {
     std::lock_guard<std::mutex> lock(mu_);
     // A failure after a cancel request is the cancel taking effect (a step noticed it and gave up).
-    if (cancelled || (job->cancel && !(r && r->ok()))) {
+    if ((cancelled || (job->cancel && !done)) && job->timed_out) {
+      job->state = JobState::Failed;
+      job->error = internal_error("", "stopped at the job time limit of " + std::to_string(std::lround(limits_.timeout_s)) +
+                                          " s (chimera serve --job-timeout)");
+    } else if (cancelled || (job->cancel && !done)) {
       job->state = JobState::Cancelled;
     } else if (r->ok()) {
       job->state = JobState::Done;
@@ -248,7 +412,7 @@ json JobManager::to_json(const Job& j) const {
             {"result", j.result},   {"created", j.created}, {"started", j.started},
             {"ended", j.ended}};
   if (j.error)
-    o["error"] = {{"kind", j.error->kind == ErrorKind::Internal ? "internal" : "bad_input"},
+    o["error"] = {{"kind", j.timed_out ? "timeout" : j.error->kind == ErrorKind::Internal ? "internal" : "bad_input"},
                   {"file", j.error->file},
                   {"message", j.error->message}};
   else
@@ -258,7 +422,10 @@ json JobManager::to_json(const Job& j) const {
 
 void JobManager::persist(const Job& job) const {
   // Best effort: a full disk must not take the server down; the in-memory state stays right.
-  (void)write_file_atomic(dir_ / (job.id + ".json"), to_json(job).dump(1) + "\n");
+  json j = to_json(job);
+  j["temp"] = strings_json(job.paths.temp);
+  j["output"] = strings_json(job.paths.output);
+  (void)write_file_atomic(dir_ / (job.id + ".json"), j.dump(1) + "\n");
 }
 
 }  // namespace chimera::studio

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "chimera/core/file.hpp"
+
 namespace chimera::studio {
 
 namespace fs = std::filesystem;
@@ -46,6 +48,21 @@ PathCheck resolve_under(const fs::path& root, const std::string& raw_target, con
     return {403, "outside the served directory", {}};
   if (!fs::is_regular_file(full, ec)) return {404, "not found", {}};
   return {200, "", full};
+}
+
+const char* content_type(const fs::path& p) {
+  const std::string e = lower_extension(p);
+  if (e == "html") return "text/html; charset=utf-8";
+  if (e == "js" || e == "mjs") return "text/javascript; charset=utf-8";
+  if (e == "css") return "text/css; charset=utf-8";
+  if (e == "png") return "image/png";
+  if (e == "svg") return "image/svg+xml";
+  if (e == "ico") return "image/x-icon";
+  if (e == "glb") return "model/gltf-binary";
+  if (e == "json") return "application/json";
+  if (e == "3mf") return "model/3mf";
+  if (e == "stl") return "model/stl";
+  return "application/octet-stream";
 }
 
 }  // namespace chimera::studio

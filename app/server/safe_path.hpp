@@ -23,4 +23,7 @@ PathCheck resolve_under(const std::filesystem::path& root, const std::string& ra
 // Empty when acceptable, else the reason.
 std::string refuse_raw_target(const std::string& raw_target);
 
+// The Content-Type the studio sends a file of this extension with (octet-stream when unknown).
+const char* content_type(const std::filesystem::path& p);
+
 }  // namespace chimera::studio

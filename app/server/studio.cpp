@@ -24,17 +24,19 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../ingest_record.hpp"
 #include "chimera/core/file.hpp"
 #include "chimera/core/hash.hpp"
-#include "chimera/ingest/ingest_character.hpp"
+#include "chimera/io/json_body.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
 #include "animate_api.hpp"
 #include "fabricate_job.hpp"
 #include "evolve_api.hpp"
+#include "ingest_job.hpp"
 #include "jobs.hpp"
+#include "request_gate.hpp"
 #include "safe_path.hpp"
+#include "session_api.hpp"
 
 // Last: it pulls in system headers whose macros break Eigen's templates when included before them.
 #include <httplib.h>
@@ -59,48 +61,7 @@ fs::path find_web_dir(const std::string& given, const fs::path& exe) {
 
 namespace {
 
-// Single-file formats an upload may have: a glTF with external buffers or an IQM with separate
-// animation files would need several files, which one upload cannot carry.
-const std::set<std::string> kUploadFormats = {"glb", "gltf", "iqm", "off", "obj", "fbx", "dae", "ply", "stl", "x"};
-
-// Rough share of an ingest's time spent before each step starts (measured on the bundled
-// characters: the rig and weights steps dominate unrigged inputs).
-double ingest_fraction(const std::string& step) {
-  static const std::map<std::string, double> at = {{"load", 0.02},    {"watertight", 0.05}, {"label", 0.2},
-                                                   {"rig", 0.2},      {"frame", 0.3},       {"weights", 0.45},
-                                                   {"segment", 0.7},  {"symmetry", 0.85},   {"check", 0.92},
-                                                   {"store", 0.97}};
-  auto it = at.find(step);
-  return it == at.end() ? 0.0 : it->second;
-}
-
-const char* content_type(const fs::path& p) {
-  const std::string e = lower_extension(p);
-  if (e == "html") return "text/html; charset=utf-8";
-  if (e == "js" || e == "mjs") return "text/javascript; charset=utf-8";
-  if (e == "css") return "text/css; charset=utf-8";
-  if (e == "png") return "image/png";
-  if (e == "svg") return "image/svg+xml";
-  if (e == "ico") return "image/x-icon";
-  if (e == "glb") return "model/gltf-binary";
-  if (e == "json") return "application/json";
-  if (e == "3mf") return "model/3mf";
-  if (e == "stl") return "model/stl";
-  return "application/octet-stream";
-}
-
 using api::random_token;
-
-// The last component of a client-given file name (browsers send a bare name, curl may send a
-// path with either separator), made safe as a file name.
-std::string sanitize_filename(const std::string& given) {
-  std::string s = given.substr(given.find_last_of("/\\") == std::string::npos ? 0 : given.find_last_of("/\\") + 1);
-  for (char& c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
-  while (!s.empty() && s.front() == '.') s.erase(0, 1);
-  if (s.size() > 100) s = s.substr(s.size() - 100);
-  return s;
-}
 
 json symmetry_json(const std::optional<SymmetryPlane>& s) {
   if (!s) return nullptr;
@@ -111,14 +72,14 @@ struct Studio {
   StudioOptions opt;
   fs::path repo_dir, web_dir, three_dir, studio_dir, uploads_dir;
   int port = 0;
-  bool loopback = true;
+  std::unique_ptr<RequestGate> gate;
 
   // One Repository shared by all requests: opening one per request would run open()'s cleanup
   // of temporary files while another request's add() is writing one.
   std::mutex repo_mu;
   std::optional<repo::Repository> repository;
 
-  std::mutex session_mu;
+  std::unique_ptr<SessionApi> session;
   std::mutex cache_mu;
   std::map<std::string, std::pair<std::string, json>> model_cache;  // name -> (glb hash, labels/clips)
   std::unique_ptr<EvolutionApi> evolution;  // before jobs: its jobs use it until jobs is gone
@@ -230,142 +191,21 @@ struct Studio {
     res.set_content(std::string(bytes->begin(), bytes->end()), "model/gltf-binary");
   }
 
-  // ---- session ---------------------------------------------------------------------------
-  fs::path session_file() const { return studio_dir / "session.json"; }
-
-  json read_session() {
-    json s = {{"selected", json::array()}};
-    std::ifstream in(session_file());
-    if (in) {
-      json j = json::parse(in, nullptr, false);
-      if (j.is_object() && j.contains("selected") && j["selected"].is_array()) s = j;
-    }
-    return s;
-  }
-
-  void get_session(httplib::Response& res) {
-    std::lock_guard<std::mutex> lock(session_mu);
-    send_json(res, 200, read_session());
-  }
-
-  void put_session(const httplib::Request& req, httplib::Response& res) {
-    json body;
-    if (!parse_body(req, res, body)) return;
-    if (!body.contains("selected") || !body["selected"].is_array())
-      return send_error(res, 400, "session needs \"selected\": an array of entry names");
-    std::vector<std::string> selected;
-    {
-      std::lock_guard<std::mutex> lock(repo_mu);
-      for (const json& n : body["selected"]) {
-        if (!n.is_string() || !repo::Repository::valid_name(n.get<std::string>()))
-          return send_error(res, 400, "\"selected\" holds something that is not an entry name");
-        auto rec = repository->find(n.get<std::string>());
-        if (!rec) return send_error(res, rec.error());
-        if (!*rec) return send_error(res, 404, "no entry '" + n.get<std::string>() + "' in the repository");
-        if (std::find(selected.begin(), selected.end(), n.get<std::string>()) == selected.end())
-          selected.push_back(n.get<std::string>());
-      }
-    }
-    std::lock_guard<std::mutex> lock(session_mu);
-    json s = read_session();
-    s["selected"] = selected;
-    s["updated"] = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-    if (Status st = write_file_atomic(session_file(), s.dump(1) + "\n"); !st) return send_error(res, st.error());
-    send_json(res, 200, s);
-  }
-
   // ---- jobs ------------------------------------------------------------------------------
-  static bool parse_body(const httplib::Request& req, httplib::Response& res, json& out) {
-    try {
-      out = json::parse(req.body);
-    } catch (const json::parse_error& e) {
-      send_error(res, 400, std::string("bad JSON: ") + e.what());
-      return false;
-    }
-    if (!out.is_object()) {
-      send_error(res, 400, "bad JSON: expected an object");
-      return false;
-    }
-    return true;
-  }
-
-  // Queues the ingest of a stored upload. The job removes the upload when it ends.
-  std::string submit_ingest(const std::string& token, const std::string& filename, const std::string& name,
-                            std::optional<CharacterClass> cls) {
-    const fs::path dir = uploads_dir / ("job-" + token);
-    const fs::path file = dir / filename;
+  // Queues the ingest of a claimed upload (DIR/studio/uploads/job-TOKEN/), which the job removes
+  // however it ends; nullopt when the queue is full (the caller still owns the upload).
+  std::optional<std::string> submit_ingest(const std::string& token, const std::string& filename,
+                                           const std::string& name, std::optional<CharacterClass> cls) {
+    const fs::path file = uploads_dir / ("job-" + token) / filename;
     json params = {{"upload", token}, {"file", filename}};
     if (!name.empty()) params["name"] = name;
     if (cls) params["class"] = to_string(*cls);
-    JobFn fn = [this, file, filename, name, cls](const JobContext& ctx) -> Result<json> {
-      return ingest_upload(ctx, file, filename, name, cls);
+    const long cap = opt.max_triangles;
+    JobFn fn = [this, file, filename, name, cls, cap](const JobContext& ctx) -> Result<json> {
+      return ingest_upload(ctx, file, filename, name, cls, cap, repo_mu, *repository);
     };
-    return jobs->submit("ingest", params, fn, [dir] {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    });
-  }
-
-  // The body of `chimera ingest` for one file: the same loader, ingest_character, index record
-  // and repository add.
-  Result<json> ingest_upload(const JobContext& ctx, const fs::path& file, const std::string& filename,
-                             const std::string& name, std::optional<CharacterClass> cls) {
-    ctx.progress(ingest_fraction("load"), "load");
-    auto hash = sha256_files(io::input_files(file));
-    if (!hash) return hash.error();
-    auto model = io::load_model(file);
-    if (!model) return bad_input(filename, model.error().message);
-    const std::string base = name.empty() ? app::entry_name_from(filename) : name;
-    model->meta.name = base;
-    model->meta.source_file = filename;
-    IngestOptions opts;
-    opts.character_class = cls;
-    opts.progress = [&](const std::string& step) {
-      ctx.check_cancel();
-      ctx.progress(ingest_fraction(step), step);
-    };
-    ctx.check_cancel();
-    auto r = ingest_character(*model, opts);
-    ctx.check_cancel();
-    if (!r) {
-      Error e = r.error();
-      e.file = filename;  // the user's name for the file, not the upload directory's
-      return e;
-    }
-    ctx.progress(ingest_fraction("store"), "store");
-    std::lock_guard<std::mutex> lock(repo_mu);
-    // Checked again under the lock: two tabs may upload the same file at once.
-    auto known = repository->find_by_source_hash(*hash);
-    if (!known) return known.error();
-    if (*known) return json{{"status", "unchanged"}, {"name", (*known)->name}, {"file", filename}};
-    std::string final_name = base;
-    for (int k = 2;; ++k) {
-      auto taken = repository->find(final_name);
-      if (!taken) return taken.error();
-      if (!*taken) break;
-      if (!name.empty()) return bad_input(filename, "entry name '" + name + "' is taken");
-      final_name = base.substr(0, 60) + "-" + std::to_string(k);
-    }
-    r->model.meta.name = final_name;
-    if (Status s = repository->add(r->model, app::make_record(final_name, filename, *hash, *r)); !s) return s.error();
-    const RiggedModel& m = r->model;
-    return json{{"status", "added"},
-                {"name", final_name},
-                {"file", filename},
-                {"class", to_string(m.meta.character_class)},
-                {"vertices", m.mesh.num_vertices()},
-                {"triangles", m.mesh.num_faces()},
-                {"joints", m.skeleton.size()},
-                {"parts", m.meta.parts.size()},
-                {"report", r->report.to_json()}};
-  }
-
-  static Result<std::optional<CharacterClass>> class_param(const std::string& s) {
-    if (s.empty() || s == "auto") return std::optional<CharacterClass>{};
-    auto c = parse_character_class(s);
-    if (!c || *c == CharacterClass::Unknown)
-      return bad_input("", "unknown character class '" + s + "' (use auto, humanoid, quadruped or bird)");
-    return std::optional<CharacterClass>{*c};
+    const std::string temp = "uploads/job-" + token;
+    return jobs->submit("ingest", params, fn, {}, [temp](const std::string&) { return JobPaths{{temp}, {}}; });
   }
 
   // The uploaded file's client-given name and bytes, from multipart (field "file") or a raw body
@@ -419,6 +259,10 @@ struct Studio {
       drop();
       return send_error(res, 400, filename + ": " + model.error().message);
     }
+    if (auto over = over_triangle_cap(*model, opt.max_triangles, filename)) {
+      drop();
+      return send_error(res, 413, over->what());
+    }
     auto hash = sha256_files(io::input_files(file));
     if (hash) {
       std::lock_guard<std::mutex> lock(repo_mu);
@@ -431,15 +275,18 @@ struct Studio {
     json out = {{"upload", token}, {"file", filename}, {"bytes", content.size()},
                 {"vertices", model->mesh.num_vertices()}, {"joints", model->skeleton.size()}};
     if (defer) return send_json(res, 201, out);
-    const std::string id = submit_ingest(token, filename, name, *cls);
-    out["job"] = id;
-    out["url"] = "/api/jobs/" + id;
+    const auto id = submit_ingest(token, filename, name, *cls);
+    if (!id) {
+      drop();
+      return send_error(res, 429, api::kQueueFull);
+    }
+    out["job"] = *id;
+    out["url"] = "/api/jobs/" + *id;
     send_json(res, 202, out);
   }
 
-  void post_job(const httplib::Request& req, httplib::Response& res) {
-    json body;
-    if (!parse_body(req, res, body)) return;
+  void post_job(const json& body, httplib::Response& res) {
+    if (!body.is_object()) return send_error(res, 400, "bad JSON: the body must be a JSON object");
     if (!body.contains("kind") || !body["kind"].is_string()) return send_error(res, 400, "job needs \"kind\": a string");
     const std::string kind = body["kind"];
     if (kind != "ingest") return send_error(res, 400, "unknown job kind '" + kind + "' (this build runs: ingest)");
@@ -463,19 +310,12 @@ struct Studio {
     const fs::path dir = uploads_dir / ("job-" + token);
     fs::rename(uploads_dir / token, dir, ec);
     if (ec) return send_error(res, 409, "upload '" + token + "' is already being ingested");
-    json params = {{"upload", token}, {"file", filename}};
-    if (!name.empty()) params["name"] = name;
-    if (*cls) params["class"] = to_string(**cls);
-    const fs::path file = dir / filename;
-    std::optional<CharacterClass> c = *cls;
-    const std::string id = jobs->submit(
-        "ingest", params,
-        [this, file, filename, name, c](const JobContext& ctx) { return ingest_upload(ctx, file, filename, name, c); },
-        [dir] {
-          std::error_code e2;
-          fs::remove_all(dir, e2);
-        });
-    send_json(res, 202, {{"job", id}, {"url", "/api/jobs/" + id}});
+    const auto id = submit_ingest(token, filename, name, *cls);
+    if (!id) {
+      fs::rename(dir, uploads_dir / token, ec);  // unclaimed again: the same request may be retried
+      return send_error(res, 429, api::kQueueFull);
+    }
+    send_json(res, 202, {{"job", *id}, {"url", "/api/jobs/" + *id}});
   }
 
   // POST /api/bvh: a motion for the creature view, multipart (field "file") or a raw body with
@@ -489,10 +329,8 @@ struct Studio {
   // ---- fabrication -------------------------------------------------------------------------
   // POST /api/fabricate: checked here against the entry's model, run as a "fabricate" job whose
   // files go to DIR/studio/fabrication/ID/.
-  void post_fabricate(const httplib::Request& req, httplib::Response& res) {
-    json body;
-    if (!parse_body(req, res, body)) return;
-    if (!body.contains("name") || !body["name"].is_string() || !repo::Repository::valid_name(body["name"]))
+  void post_fabricate(const httplib::Request& req, const json& body, httplib::Response& res) {
+    if (!body.is_object() || !body.contains("name") || !body["name"].is_string() || !repo::Repository::valid_name(body["name"]))
       return send_error(res, 400, "fabricate needs \"name\": a repository entry");
     const std::string name = body["name"];
     std::unique_lock<std::mutex> lock(repo_mu);
@@ -513,12 +351,16 @@ struct Studio {
     auto m = std::make_shared<RiggedModel>(std::move(*model));
     auto r = std::make_shared<FabricateRequest>(std::move(*rq));
     const fs::path glb = pc.file, root = studio_dir / "fabrication";
-    const std::string id = jobs->submit("fabricate", r->params, [m, r, glb, root, id_future](const JobContext& ctx) {
-      const std::string jid = id_future.get();
-      return run_fabricate_job(ctx, *m, *r, glb, root / jid, "/api/fabrication/" + jid + "/");
-    });
-    id_promise->set_value(id);
-    send_json(res, 202, {{"job", id}, {"url", "/api/jobs/" + id}});
+    const auto id = jobs->submit(
+        "fabricate", r->params,
+        [m, r, glb, root, id_future](const JobContext& ctx) {
+          const std::string jid = id_future.get();
+          return run_fabricate_job(ctx, *m, *r, glb, root / jid, "/api/fabrication/" + jid + "/");
+        },
+        {}, [](const std::string& jid) { return JobPaths{{}, {"fabrication/" + jid}}; });
+    if (!id) return send_error(res, 429, api::kQueueFull);
+    id_promise->set_value(*id);
+    send_json(res, 202, {{"job", *id}, {"url", "/api/jobs/" + *id}});
   }
 
   // GET /api/fabrication/ID/FILE: the files a fabricate job wrote, through the traversal checks.
@@ -585,23 +427,20 @@ struct Studio {
   }
 
   // ---- routing -----------------------------------------------------------------------------
-  // A web page elsewhere can make the browser send requests to a loopback port: a form POST
-  // (an upload into the repository) needs no preflight, and a DNS name rebound to 127.0.0.1 can
-  // read answers. So on loopback the Host must be ours, and a state-changing request that says
-  // where it comes from must come from our own origin.
+  // A web page elsewhere can make the browser send requests to the studio: a form POST (an upload
+  // into the repository) needs no preflight, and a DNS name rebound to the studio's address can
+  // read answers. So on every address the Host must be one of ours, an Origin must be one of ours,
+  // and with a token every API request must carry it (request_gate.hpp).
   std::string refuse_foreign(const httplib::Request& req) const {
-    const std::string p = ":" + std::to_string(port);
-    if (loopback && req.has_header("Host")) {
-      const std::string h = req.get_header_value("Host");
-      if (h != "127.0.0.1" + p && h != "localhost" + p && h != "[::1]" + p && h != opt.host + p)
-        return "unexpected Host header '" + h + "' (the studio answers only on its own address)";
-    }
-    if (req.method != "GET" && req.method != "HEAD" && req.has_header("Origin")) {
-      const std::string o = req.get_header_value("Origin");
-      if (!req.has_header("Host") || o != "http://" + req.get_header_value("Host"))
-        return "cross-origin request from '" + o + "' refused";
-    }
+    if (std::string why = gate->refuse_host(req.has_header("Host"), req.get_header_value("Host")); !why.empty())
+      return why;
+    if (req.has_header("Origin")) return gate->refuse_origin(req.get_header_value("Origin"));
     return "";
+  }
+
+  // The routes whose body is JSON: every state-changing /api/ request but the two file uploads.
+  static bool json_route(const std::vector<std::string>& seg, bool get) {
+    return !get && !seg.empty() && seg[0] == "api" && !(seg.size() == 2 && (seg[1] == "upload" || seg[1] == "bvh"));
   }
 
   void handle(const httplib::Request& req, httplib::Response& res) {
@@ -627,7 +466,29 @@ struct Studio {
     };
     if (seg.empty() || seg[0] != "api") {
       if (!get) return method_not_allowed("GET");
+      // The page opened as /?token=TOKEN (the address `serve` prints) keeps the token in a cookie,
+      // which the page's own requests then carry.
+      if (gate->has_token() && gate->token_matches(req.get_param_value("token")))
+        res.set_header("Set-Cookie", gate->set_cookie_value());
       return get_static(req, res, path);
+    }
+    if (!gate->authorized(req.get_header_value("Authorization"), req.get_header_value("Cookie"))) {
+      res.set_header("WWW-Authenticate", "Bearer");
+      return send_error(res, 401, "this studio needs its token: open the address chimera serve printed "
+                                  "(/?token=...) or send Authorization: Bearer TOKEN");
+    }
+    // One size and one depth limit, one parser, before any JSON route runs; nothing is changed
+    // by a refused body.
+    json body;
+    if (json_route(seg, get)) {
+      if (req.body.size() > opt.json_limits.max_bytes)
+        return send_error(res, 413, "a JSON request body of " + std::to_string(req.body.size()) +
+                                        " bytes exceeds the limit of " + std::to_string(opt.json_limits.max_bytes));
+      if (!req.body.empty()) {
+        auto parsed = io::parse_json_body(req.body, opt.json_limits);
+        if (!parsed) return send_error(res, 400, parsed.error().message);
+        body = std::move(*parsed);
+      }
     }
     const size_t n = seg.size();
     if (n == 2 && seg[1] == "status") {
@@ -637,6 +498,12 @@ struct Studio {
                         {"version", "0.1.0"},
                         {"repo", repo_dir.filename().string()},
                         {"max_upload_bytes", opt.max_upload_bytes},
+                        {"limits", {{"max_json_bytes", opt.json_limits.max_bytes},
+                                    {"max_json_depth", opt.json_limits.max_depth},
+                                    {"max_triangles", opt.max_triangles},
+                                    {"max_queued", opt.jobs.max_queued},
+                                    {"job_timeout_s", opt.jobs.timeout_s},
+                                    {"keep_hours", opt.jobs.keep_hours}}},
                         {"job_kinds", {"ingest", "evolve", "fabricate", "animate"}},
                         {"views", {"repository", "evolution", "creature", "fabricate"}}});
     }
@@ -653,13 +520,13 @@ struct Studio {
       return post_upload(req, res);
     }
     if (n == 2 && seg[1] == "session") {
-      if (get) return get_session(res);
-      if (m == "PUT" || m == "POST") return put_session(req, res);
+      if (get) return send_reply(res, session->get());
+      if (m == "PUT" || m == "POST") return send_reply(res, session->put(body));
       return method_not_allowed("GET, PUT");
     }
     if (n == 2 && seg[1] == "fabricate") {
       if (m != "POST") return method_not_allowed("POST");
-      return post_fabricate(req, res);
+      return post_fabricate(req, body, res);
     }
     if (n >= 4 && seg[1] == "fabrication") {
       if (!get) return method_not_allowed("GET");
@@ -667,7 +534,7 @@ struct Studio {
     }
     if (n == 2 && seg[1] == "jobs") {
       if (get) return send_json(res, 200, {{"jobs", jobs->list()}});
-      if (m == "POST") return post_job(req, res);
+      if (m == "POST") return post_job(body, res);
       return method_not_allowed("GET, POST");
     }
     if (n == 3 && seg[1] == "jobs") {
@@ -680,9 +547,9 @@ struct Studio {
     }
     if (n == 2 && seg[1] == "bvh" && m == "POST") return post_bvh(req, res);
     if (animate)
-      if (auto r = animate->handle(m, seg, req.target, req.body)) return send_reply(res, *r);
+      if (auto r = animate->handle(m, seg, req.target, body)) return send_reply(res, *r);
     if (evolution)
-      if (auto r = evolution->handle(m, seg, req.target, req.body)) return send_reply(res, *r);
+      if (auto r = evolution->handle(m, seg, req.target, body)) return send_reply(res, *r);
     send_error(res, 404, "no API endpoint " + path);
   }
 };
@@ -690,6 +557,11 @@ struct Studio {
 }  // namespace
 
 Status run_studio(const StudioOptions& opts) {
+  // Before anything is created: elsewhere than on loopback, anyone who reaches the address could
+  // read and add entries.
+  if (!is_loopback_host(opts.host) && opts.token.empty())
+    return bad_input(opts.host, "serving on a non-loopback address needs --token TOKEN (or --token auto to "
+                                "generate one): without it anyone who reaches the address could read and add entries");
   Studio st;
   st.opt = opts;
   std::error_code ec;
@@ -709,6 +581,14 @@ Status run_studio(const StudioOptions& opts) {
   fs::remove_all(st.uploads_dir, ec);
   fs::create_directories(st.uploads_dir, ec);
   if (ec) return bad_input(st.uploads_dir.string(), "cannot create the studio directory: " + ec.message());
+  // The same for the half-written output directories of jobs a killed server left (finished ones
+  // have plain 16-hex names; write_fabrication and animate jobs write NAME.tmp-* / .tmp-ID first).
+  for (const char* sub : {"fabrication", "animation"}) {
+    std::vector<fs::path> stale;
+    for (const auto& e : fs::directory_iterator(st.studio_dir / sub, ec))
+      if (!JobManager::valid_id(e.path().filename().string())) stale.push_back(e.path());
+    for (const auto& p : stale) fs::remove_all(p, ec);
+  }
 
   // Signals go to one thread that stops the server; every other thread (httplib's pool, the job
   // workers) inherits the blocked mask.
@@ -719,10 +599,12 @@ Status run_studio(const StudioOptions& opts) {
   pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
 
-  st.jobs = std::make_unique<JobManager>(st.studio_dir / "jobs", opts.workers);
+  st.jobs = std::make_unique<JobManager>(st.studio_dir, opts.workers, opts.jobs);
+  st.session = std::make_unique<SessionApi>(st.studio_dir, st.repo_mu, *st.repository);
   st.evolution = std::make_unique<EvolutionApi>(st.studio_dir, *st.jobs, st.repo_mu, *st.repository);
   st.animate = std::make_unique<AnimateApi>(st.studio_dir, st.repo_dir, opts.data, *st.jobs, st.repo_mu,
                                             *st.repository, *st.evolution);
+  st.jobs->prune_history();
 
   httplib::Server svr;
   svr.set_payload_max_length(opts.max_upload_bytes);
@@ -773,7 +655,7 @@ Status run_studio(const StudioOptions& opts) {
     return bad_input(opts.host + ":" + std::to_string(port), "cannot bind (address in use or not local)");
   }
   st.port = port;
-  st.loopback = opts.host == "127.0.0.1" || opts.host == "localhost" || opts.host == "::1";
+  st.gate = std::make_unique<RequestGate>(opts.host, port, opts.allow_hosts, opts.token);
   const bool v6 = opts.host.find(':') != std::string::npos;
   const std::string url = "http://" + (v6 ? "[" + opts.host + "]" : opts.host) + ":" + std::to_string(port) + "/";
 
@@ -791,7 +673,20 @@ Status run_studio(const StudioOptions& opts) {
   const bool ok = svr.listen_after_bind();
   done = true;
   stopper.join();
-  st.jobs.reset();  // cancels and joins running jobs before the repository closes
+  // Queued jobs end cancelled, running ones are asked to stop at their next check; the repository
+  // closes once they have.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(opts.shutdown_grace_ms);
+  if (!st.jobs->shutdown(deadline)) {
+    // A step that does not reach a check in time (a CGAL repair can run for minutes): exit without
+    // it, as a SIGKILL would, but first take the repository lock for up to 0.5 s more, so that
+    // no add() is half done, and record the job interrupted with its temporary files removed.
+    std::unique_lock<std::mutex> lock(st.repo_mu, std::defer_lock);
+    for (int i = 0; i < 10 && !lock.try_lock(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    st.jobs->abandon_running();
+    std::fflush(nullptr);
+    std::_Exit(ok ? 0 : 1);
+  }
+  st.jobs.reset();
   if (!ok) return internal_error(url, "the server stopped unexpectedly");
   return {};
 }

@@ -7,8 +7,11 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "chimera/core/status.hpp"
+#include "chimera/io/json_body.hpp"
+#include "jobs.hpp"
 
 namespace chimera::studio {
 
@@ -16,8 +19,23 @@ struct StudioOptions {
   std::filesystem::path repo;  // repository directory, created when missing
   std::filesystem::path web;   // directory with index.html, js/, css/ and node_modules/three
   std::filesystem::path data;  // bundled motions (data/**.bvh) the creature view offers; may be missing
-  std::string host = "127.0.0.1";  // loopback: the studio has no authentication
+  std::string host = "127.0.0.1";  // loopback; any other address needs a token
   int port = 8080;                 // 0: any free port
+  // When set, every /api/ request must carry it (request_gate.hpp). Required off loopback.
+  std::string token;
+  // Host names clients may use besides loopback, the bound address and, bound to all addresses,
+  // this machine's interface addresses and host name (serve --allow-host).
+  std::vector<std::string> allow_hosts;
+  // Every JSON route's body: size (413 past it) and nesting depth (400), io/json_body.hpp.
+  io::JsonBodyLimits json_limits;
+  // Uploads with more triangles are refused with 413 right after loading: the CLI's limit and
+  // reason (app/cli.hpp IngestArgs::max_triangles, docs/HARDENING.md). 0: no limit.
+  long max_triangles = 4'000'000;
+  // Queue, time limit and history of jobs (jobs.hpp).
+  JobLimits jobs;
+  // SIGTERM: how long running jobs get to stop at a check before the process exits without them;
+  // with the signal thread's 0.2 s tick and the repository lock's 0.5 s it stays under 5 s.
+  int shutdown_grace_ms = 3000;
   // Larger than every bundled character (the biggest glb is ~10 MB) with room for scanned meshes;
   // the whole body is held in memory while it is validated.
   std::size_t max_upload_bytes = 64u << 20;

@@ -2,7 +2,8 @@
 // Every file of the bad-input corpus (tests/data/bad and the fuzzers' regressions in
 // tests/data/bad/fuzz) through the library entry points the CLI and the studio use: each must be
 // refused with one BadInput line, none may crash (this test runs under ASan/UBSan in
-// scripts/sanitize), and the accepted/ files they derive from must load.
+// scripts/sanitize), and the accepted/ files they derive from must load. The bad API bodies
+// (tests/data/bad_api) go to a running studio instead: tests/studio/test_studio_limits.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 #include <iterator>
 
 #include "chimera/core/topology.hpp"
-#include "chimera/io/api_request.hpp"
 #include "chimera/io/load.hpp"
 
 using namespace chimera;
@@ -34,11 +34,6 @@ std::vector<fs::path> files_in(const fs::path& dir) {
   return out;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 void expect_clean_refusal(const fs::path& f, const Error& e) {
   EXPECT_EQ(e.kind, ErrorKind::BadInput) << f.filename() << ": " << e.what();
   EXPECT_FALSE(e.message.empty()) << f.filename();
@@ -54,7 +49,6 @@ TEST(BadCorpus, EveryModelFileIsRefusedCleanly) {
   ASSERT_GE(files.size(), 17u) << "the corpus lost files";
   int models = 0;
   for (const auto& f : files) {
-    if (f.extension() == ".json") continue;  // API requests: next test
     ++models;
     io::LoadOptions opts;
     opts.sibling_animations = false;
@@ -63,16 +57,6 @@ TEST(BadCorpus, EveryModelFileIsRefusedCleanly) {
     if (!r.ok()) expect_clean_refusal(f, r.error());
   }
   EXPECT_GE(models, 17);
-}
-
-TEST(BadCorpus, EveryApiRequestIsRefusedCleanly) {
-  const auto files = files_in(kBad / "fuzz");
-  for (const auto& f : files) {
-    if (f.extension() != ".json") continue;
-    auto r = io::parse_api_request(slurp(f));
-    EXPECT_FALSE(r.ok()) << f << " was accepted";
-    if (!r.ok()) expect_clean_refusal(f, r.error());
-  }
 }
 
 TEST(BadCorpus, TheFilesTheyDeriveFromLoad) {

@@ -47,6 +47,7 @@ class StudioProcess {
     char c;
     while (pid_ > 0 && ::read(fds[0], &c, 1) == 1 && c != '\n') line += c;
     ::close(fds[0]);
+    line_ = line;
     try {
       const auto j = nlohmann::json::parse(line);
       port_ = j.at("port").get<int>();
@@ -60,6 +61,16 @@ class StudioProcess {
 
   bool ok() const { return pid_ > 0 && port_ > 0; }
   int port() const { return port_; }
+  // The whole line the server printed once listening (--json).
+  const std::string& listening_line() const { return line_; }
+  // SIGKILL, as a crash or the OOM killer would; waits for the process.
+  void kill_hard() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
   // Sends SIGTERM and waits; returns the exit code (-1 when it had to be killed or died by a signal).
   int stop() {
     if (pid_ <= 0) return -1;
@@ -81,18 +92,20 @@ class StudioProcess {
  private:
   pid_t pid_ = -1;
   int port_ = -1;
+  std::string line_;
 };
 
 struct RawResponse {
   int status = -1;
+  std::string head;  // status line and headers
   std::string body;
 };
 
-// Sends "GET target HTTP/1.1" exactly as given and reads the whole answer (Connection: close).
-// extra_headers: more header lines, each ending in "\r\n"; host: the Host header's value
-// (default: the address the server listens on).
-inline RawResponse raw_get(int port, const std::string& target, const std::string& extra_headers = "",
-                           const std::string& host = "", const std::string& method = "GET") {
+// Sends "METHOD target HTTP/1.1" exactly as given, with `body`, and reads the whole answer
+// (Connection: close). extra_headers: more header lines, each ending in "\r\n"; host: the Host
+// header's value (default: the address the server listens on; "-": no Host header at all).
+inline RawResponse raw_request(int port, const std::string& method, const std::string& target, const std::string& body,
+                               const std::string& extra_headers = "", const std::string& host = "") {
   RawResponse r;
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
   if (s < 0) return r;
@@ -104,18 +117,31 @@ inline RawResponse raw_get(int port, const std::string& target, const std::strin
     ::close(s);
     return r;
   }
-  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: " +
-                          (host.empty() ? "127.0.0.1:" + std::to_string(port) : host) + "\r\n" + extra_headers +
-                          "Content-Length: 0\r\nConnection: close\r\n\r\n";
-  ::send(s, req.data(), req.size(), MSG_NOSIGNAL);
+  const std::string host_line =
+      host == "-" ? "" : "Host: " + (host.empty() ? "127.0.0.1:" + std::to_string(port) : host) + "\r\n";
+  const std::string req = method + " " + target + " HTTP/1.1\r\n" + host_line + extra_headers +
+                          "Content-Length: " + std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+  for (size_t sent = 0; sent < req.size();) {
+    const ssize_t k = ::send(s, req.data() + sent, req.size() - sent, MSG_NOSIGNAL);
+    if (k <= 0) break;
+    sent += static_cast<size_t>(k);
+  }
   std::string all;
   char buf[4096];
   for (ssize_t n; (n = ::recv(s, buf, sizeof buf, 0)) > 0;) all.append(buf, static_cast<size_t>(n));
   ::close(s);
   if (all.compare(0, 9, "HTTP/1.1 ") == 0 && all.size() >= 12) r.status = std::atoi(all.substr(9, 3).c_str());
-  const size_t body = all.find("\r\n\r\n");
-  if (body != std::string::npos) r.body = all.substr(body + 4);
+  const size_t at = all.find("\r\n\r\n");
+  if (at != std::string::npos) {
+    r.head = all.substr(0, at);
+    r.body = all.substr(at + 4);
+  }
   return r;
+}
+
+inline RawResponse raw_get(int port, const std::string& target, const std::string& extra_headers = "",
+                           const std::string& host = "", const std::string& method = "GET") {
+  return raw_request(port, method, target, "", extra_headers, host);
 }
 
 }  // namespace chimera::test
