@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Long studio operations (ingest now; evolve, animate and fabricate later) as jobs on a small
+// Long studio operations (ingest, evolve, animate, fabricate) as jobs on a small
 // worker pool. A job reports progress 0..1 and a step name, and is cancelled cooperatively: the
 // job function checks JobContext::check_cancel() between its steps. Every state change is written
 // atomically to DIR/studio/jobs/ID.json, so a page reload (or a restarted server) still finds the
