@@ -49,31 +49,6 @@ double surface_area(const MatrixX3d& V, const MatrixX3i& F) {
   return a;
 }
 
-double signed_volume(const MatrixX3d& V, const MatrixX3i& F) {
-  double vol = 0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
-    vol += p.dot(q.cross(r));
-  }
-  return vol / 6.0;
-}
-
-Eigen::Vector3d volume_centroid(const MatrixX3d& V, const MatrixX3i& F) {
-  // Sum of signed tetrahedra (origin, p, q, r): each contributes its volume times its centroid.
-  // Translating to a point near the mesh first keeps the sums well conditioned.
-  const Eigen::Vector3d o = V.rows() ? Eigen::Vector3d(V.colwise().mean().transpose()) : Eigen::Vector3d::Zero();
-  double vol = 0;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d p = V.row(F(f, 0)).transpose() - o, q = V.row(F(f, 1)).transpose() - o,
-                          r = V.row(F(f, 2)).transpose() - o;
-    const double v = p.dot(q.cross(r)) / 6.0;
-    vol += v;
-    c += v * (p + q + r) / 4.0;
-  }
-  return vol != 0 ? Eigen::Vector3d(c / vol + o) : o;
-}
-
 const char* UpAxisGuess::name() const {
   static const char* names[2][3] = {{"-X", "-Y", "-Z"}, {"+X", "+Y", "+Z"}};
   return names[sign > 0][axis];

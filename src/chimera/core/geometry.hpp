@@ -3,6 +3,7 @@
 // Basic measures of triangle meshes.
 #include <Eigen/Core>
 
+#include "chimera/core/mass_properties.hpp"  // signed_volume, volume_centroid
 #include "chimera/core/mesh.hpp"
 
 namespace chimera {
@@ -18,10 +19,6 @@ Box bounding_box(const MatrixX3d& V);
 MatrixX3d face_normals(const MatrixX3d& V, const MatrixX3i& F);  // #F by 3, unit (zero if degenerate)
 MatrixX3d vertex_normals(const MatrixX3d& V, const MatrixX3i& F); // #V by 3, area weighted
 double surface_area(const MatrixX3d& V, const MatrixX3i& F);
-// Signed volume by the divergence theorem; positive for a closed mesh oriented outwards.
-double signed_volume(const MatrixX3d& V, const MatrixX3i& F);
-// Centre of mass of the solid bounded by a closed mesh (uniform density).
-Eigen::Vector3d volume_centroid(const MatrixX3d& V, const MatrixX3i& F);
 
 // Axis (0, 1 or 2) and sign (+1/-1) that most likely point up, and a confidence in [0,1].
 struct UpAxisGuess {

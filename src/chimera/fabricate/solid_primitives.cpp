@@ -100,17 +100,4 @@ Mesh box_solid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& R, const Ei
   return to_mesh(P, T);
 }
 
-MassProperties mass_properties(const MatrixX3d& V, const MatrixX3i& F) {
-  MassProperties m;
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    const double v6 = a.dot(b.cross(c));
-    m.volume += v6 / 6;
-    first += v6 / 24 * (a + b + c);
-  }
-  if (std::abs(m.volume) > 0) m.centroid = first / m.volume;
-  return m;
-}
-
 }  // namespace chimera

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Closed, outward-oriented primitive solids for the joint mechanisms and cutters, and the mass
-// properties of closed meshes.
+// Closed, outward-oriented primitive solids for the joint mechanisms and cutters (their mass
+// properties: core/mass_properties.hpp).
 #include <Eigen/Core>
 
+#include "chimera/core/mass_properties.hpp"
 #include "chimera/core/mesh.hpp"
 
 namespace chimera {
@@ -20,11 +21,5 @@ Mesh cylinder_solid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r
                    double phase = 0.0);
 // Box with the given centre, orthonormal axes (columns of R) and half extents.
 Mesh box_solid(const Eigen::Vector3d& centre, const Eigen::Matrix3d& R, const Eigen::Vector3d& half);
-
-struct MassProperties {
-  double volume = 0.0;                                  // signed; positive for outward meshes
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();   // of the enclosed solid
-};
-MassProperties mass_properties(const MatrixX3d& V, const MatrixX3i& F);
 
 }  // namespace chimera

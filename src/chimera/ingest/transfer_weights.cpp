@@ -10,45 +10,13 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "chimera/core/closest_point_on_triangle.hpp"
+#include "chimera/core/topology.hpp"
+#include "chimera/core/union_find.hpp"
+
 namespace chimera {
 
 namespace {
-
-constexpr int kLeafSize = 4;
-
-// Closest point of triangle (a, b, c) to p as barycentric coordinates (Ericson, Real-Time
-// Collision Detection, 5.1.5): Voronoi regions of vertices, then edges, then the face.
-Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = va + vb + vc;
-  if (!(std::abs(denom) > 0)) return {1, 0, 0};  // degenerate triangle: its first corner
-  const double v = vb / denom, w = vc / denom;
-  return {1 - v - w, v, w};
-}
 
 // Barycentric coordinates of p projected onto the plane of (a, b, c), unclamped: they may be
 // negative, which extrapolates attributes linearly beyond the triangle.
@@ -57,35 +25,17 @@ Eigen::Vector3d plane_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3
   const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
   const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
   const double denom = d00 * d11 - d01 * d01;
-  if (!(std::abs(denom) > 0)) return closest_barycentric(p, a, b, c);
+  if (!(std::abs(denom) > 0)) return closest_point_on_triangle(p, a, b, c).barycentric;
   const double v = (d11 * d20 - d01 * d21) / denom, w = (d00 * d21 - d01 * d20) / denom;
   return {1 - v - w, v, w};
 }
-
-double box_squared_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  return (lo - p).cwiseMax(p - hi).cwiseMax(0.0).squaredNorm();
-}
-
-struct UnionFind {
-  std::vector<int> p;
-  explicit UnionFind(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int find(int x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  void unite(int a, int b) { p[find(a)] = find(b); }
-};
 
 // Faces joined across every edge whose two corners index the same attribute entries on both
 // sides: the UV islands of FTC, or the smoothing groups of FN. Returns #F chart ids.
 std::vector<int> attribute_charts(const MatrixX3i& F, const MatrixX3i& FA) {
   std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;  // edge -> (face, corner)
-  auto key = [](int a, int b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
   for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) edges[key(F(f, k), F(f, (k + 1) % 3))].emplace_back(f, k);
+    for (int k = 0; k < 3; ++k) edges[edge_key(F(f, k), F(f, (k + 1) % 3))].emplace_back(f, k);
   UnionFind uf(static_cast<int>(F.rows()));
   // The attribute index a face uses at vertex v.
   auto attr_at = [&](int f, int v) {
@@ -152,87 +102,6 @@ void deduplicate_corners(const M& corners, M& values, MatrixX3i& index) {
 }
 
 }  // namespace
-
-ClosestPointIndex::ClosestPointIndex(const MatrixX3d& V, const MatrixX3i& F) : V_(V), F_(F) {
-  order_.resize(F_.rows());
-  std::iota(order_.begin(), order_.end(), 0);
-  if (F_.rows() > 0) {
-    nodes_.reserve(2 * F_.rows() / kLeafSize + 2);
-    build(0, static_cast<int>(F_.rows()));
-  }
-}
-
-int ClosestPointIndex::build(int begin, int end) {
-  const int id = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  Eigen::Vector3d clo = lo, chi = hi;  // bounds of the face centroids, to choose the split axis
-  for (int i = begin; i < end; ++i) {
-    const int f = order_[i];
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d p = V_.row(F_(f, k));
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-      c += p / 3.0;
-    }
-    clo = clo.cwiseMin(c);
-    chi = chi.cwiseMax(c);
-  }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
-  if (end - begin <= kLeafSize) {
-    nodes_[id].begin = begin;
-    nodes_[id].end = end;
-    return id;
-  }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  auto centroid = [&](int f) { return V_(F_(f, 0), axis) + V_(F_(f, 1), axis) + V_(F_(f, 2), axis); };
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) { return centroid(a) < centroid(b); });
-  const int left = build(begin, mid);
-  const int right = build(mid, end);
-  nodes_[id].left = left;
-  nodes_[id].right = right;
-  return id;
-}
-
-ClosestPointIndex::Hit ClosestPointIndex::closest(const Eigen::Vector3d& p) const {
-  Hit best;
-  best.squared_distance = std::numeric_limits<double>::infinity();
-  if (nodes_.empty()) return best;
-  // Depth-first, nearer child first, pruning boxes farther than the best hit so far.
-  std::vector<int> stack{0};
-  stack.reserve(64);
-  while (!stack.empty()) {
-    const Node& n = nodes_[stack.back()];
-    stack.pop_back();
-    if (box_squared_distance(p, n.lo, n.hi) >= best.squared_distance) continue;
-    if (n.left < 0) {
-      for (int i = n.begin; i < n.end; ++i) {
-        const int f = order_[i];
-        const Eigen::Vector3d a = V_.row(F_(f, 0)), b = V_.row(F_(f, 1)), c = V_.row(F_(f, 2));
-        const Eigen::Vector3d bc = closest_barycentric(p, a, b, c);
-        const Eigen::Vector3d q = bc[0] * a + bc[1] * b + bc[2] * c;
-        const double d = (q - p).squaredNorm();
-        if (d < best.squared_distance) best = Hit{f, q, bc, d};
-      }
-      continue;
-    }
-    const double dl = box_squared_distance(p, nodes_[n.left].lo, nodes_[n.left].hi);
-    const double dr = box_squared_distance(p, nodes_[n.right].lo, nodes_[n.right].hi);
-    if (dl < dr) {
-      stack.push_back(n.right);
-      stack.push_back(n.left);
-    } else {
-      stack.push_back(n.left);
-      stack.push_back(n.right);
-    }
-  }
-  return best;
-}
 
 SkinWeights transfer_weights(const MatrixX3d& V_src, const MatrixX3i& F_src, const SkinWeights& W_src,
                              const MatrixX3d& V_dst, const TransferOptions& opts) {

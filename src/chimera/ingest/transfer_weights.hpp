@@ -5,38 +5,11 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "chimera/core/closest_point_index.hpp"
 #include "chimera/core/mesh.hpp"
 #include "chimera/core/skin.hpp"
 
 namespace chimera {
-
-// Closest-point queries on a fixed triangle mesh, through an axis-aligned bounding-box tree.
-// V is #V by 3, F is #F by 3; both are copied, so the index outlives its arguments.
-class ClosestPointIndex {
- public:
-  struct Hit {
-    int face = -1;                                        // -1 only for an empty mesh
-    Eigen::Vector3d point = Eigen::Vector3d::Zero();      // closest point on that face
-    Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();  // of `point` in the face, each in [0,1]
-    double squared_distance = 0.0;
-  };
-
-  ClosestPointIndex(const MatrixX3d& V, const MatrixX3i& F);
-  Hit closest(const Eigen::Vector3d& p) const;
-  int num_faces() const { return static_cast<int>(F_.rows()); }
-
- private:
-  struct Node {
-    Eigen::Vector3d lo, hi;
-    int left = -1, right = -1;  // children; both -1 for a leaf
-    int begin = 0, end = 0;     // leaf faces: order_[begin, end)
-  };
-  int build(int begin, int end);
-  MatrixX3d V_;
-  MatrixX3i F_;
-  std::vector<int> order_;
-  std::vector<Node> nodes_;
-};
 
 struct TransferOptions {
   // Interpolated weights below this are dropped before normalizing, so that blending three
