@@ -16,6 +16,7 @@
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skeleton.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/winding_number.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/rig/curve_skeleton.hpp"
 #include "chimera/rig/embed_skeleton.hpp"

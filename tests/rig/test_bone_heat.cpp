@@ -9,6 +9,7 @@
 
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/vertex_adjacency.hpp"
 #include "chimera/rig/bone_heat.hpp"
 #include "chimera/rig/bone_segments.hpp"
 #include "chimera/rig/bone_visibility.hpp"
@@ -425,7 +426,7 @@ TEST(DirtyRegion, FindsCorruptedBandAndLocalUpdateRepairsIt) {
   EXPECT_EQ(dr->dirty, band);  // exactly the band: the flood stops at the clean vertices around it
   // 1 is the band's closest bone, 0 weights the band, 2 weights the ring around the region.
   EXPECT_EQ(dr->joints, (std::vector<int>{0, 1, 2}));
-  EXPECT_EQ(dr->region, expand_rings(m.F, m.num_vertices(), band, 2));
+  EXPECT_EQ(dr->region, k_ring(m.F, m.num_vertices(), band, 2));
   EXPECT_GT(dr->region.size(), band.size());
 
   BoneHeatStats st;

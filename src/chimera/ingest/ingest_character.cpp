@@ -11,6 +11,7 @@
 #include "chimera/core/self_intersection.hpp"
 #include "chimera/core/skin.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/winding_number.hpp"
 #include "chimera/ingest/geometry_frame.hpp"
 #include "chimera/ingest/label_hips.hpp"
 #include "chimera/rig/skeleton_templates.hpp"

@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "chimera/core/topology.hpp"
+#include "chimera/core/vertex_adjacency.hpp"
 
 namespace chimera {
 
@@ -83,9 +84,10 @@ void widen_to_seam(DirtyRegion& r, const MatrixX3i& F, const SkinWeights& W, con
   const int nv = static_cast<int>(W.rows());
   std::vector<int> start = r.dirty;
   start.insert(start.end(), seeds.begin(), seeds.end());
-  r.region = expand_rings(F, nv, start, std::max(opts.expand_rings, 0) + 1);
+  const VertexAdjacency adj = vertex_adjacency(F, nv);
+  r.region = k_ring(adj, start, std::max(opts.expand_rings, 0) + 1);
   // The last ring is the boundary: kept out of the region, but its joints are solved for.
-  const std::vector<int> inner = expand_rings(F, nv, start, std::max(opts.expand_rings, 0));
+  const std::vector<int> inner = k_ring(adj, start, std::max(opts.expand_rings, 0));
   std::vector<char> joint(W.cols(), 0);
   for (int j : r.joints) joint[j] = 1;
   for (int j : {sk.attach_joint, sk.end_joint, sk.inserted_joint})

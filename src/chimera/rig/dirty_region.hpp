@@ -45,7 +45,4 @@ Result<DirtyRegion> dirty_region(const MatrixX3d& V, const MatrixX3i& F, const S
                                  const std::vector<int>& seeds, const BoneHeatOptions& heat = {},
                                  const DirtyRegionOptions& opts = {}, const RayOccluder* occ = nullptr);
 
-// The vertices within `rings` edges of `start` (start included), ascending.
-std::vector<int> expand_rings(const MatrixX3i& F, int num_vertices, const std::vector<int>& start, int rings);
-
 }  // namespace chimera

@@ -6,10 +6,15 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <stdexcept>
 
+#include "chimera/core/closest_point_index.hpp"
 #include "chimera/core/geometry.hpp"
+#include "chimera/core/ray_triangle.hpp"
+#include "chimera/core/shortest_paths.hpp"
+#include "chimera/core/winding_number.hpp"
 
 namespace chimera {
 
@@ -152,93 +157,18 @@ MedialGraph medial_graph(const MatrixX3d& V, const MatrixX3i& F, const CurveSkel
   return g;
 }
 
-double winding_number(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
-  // Van Oosterom and Strackee's solid angle of each triangle seen from p.
-  double total = 0.0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Vec3 a = V.row(F(f, 0)).transpose() - p;
-    const Vec3 b = V.row(F(f, 1)).transpose() - p;
-    const Vec3 c = V.row(F(f, 2)).transpose() - p;
-    const double la = a.norm(), lb = b.norm(), lc = c.norm();
-    const double num = a.dot(b.cross(c));
-    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-    total += 2.0 * std::atan2(num, den);
-  }
-  return total / (4.0 * M_PI);
-}
-
 namespace {
 
-// Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double den = 1.0 / (va + vb + vc);
-  return a + ab * (vb * den) + ac * (vc * den);
-}
-
-double point_triangle_distance2(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  return (closest_on_triangle(p, a, b, c) - p).squaredNorm();
-}
-
-// Closest point on the mesh to p and the face it lies on.
-std::pair<Vec3, int> closest_point(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
-  double best = kInf;
-  int bf = -1;
-  for (int f = 0; f < F.rows(); ++f) {
-    const double d = point_triangle_distance2(p, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
-                                              V.row(F(f, 2)).transpose());
-    if (d < best) best = d, bf = f;
-  }
-  if (bf < 0) return {p, -1};
-  return {closest_on_triangle(p, V.row(F(bf, 0)).transpose(), V.row(F(bf, 1)).transpose(),
-                              V.row(F(bf, 2)).transpose()),
-          bf};
-}
-
-// Distance along the ray o + t d (t > 0) to the first triangle hit (Moller-Trumbore), or inf.
+// Distance along the ray o + t d (t > 0) to the first triangle hit, or inf.
 double ray_hit(const MatrixX3d& V, const MatrixX3i& F, const Vec3& o, const Vec3& d) {
   double best = kInf;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
-    const Vec3 e1 = b - a, e2 = c - a, pv = d.cross(e2);
-    const double det = e1.dot(pv);
-    if (std::abs(det) < 1e-300) continue;
-    const double inv = 1.0 / det;
-    const Vec3 tv = o - a;
-    const double u = tv.dot(pv) * inv;
-    if (u < 0 || u > 1) continue;
-    const Vec3 qv = tv.cross(e1);
-    const double v = d.dot(qv) * inv;
-    if (v < 0 || u + v > 1) continue;
-    const double t = e2.dot(qv) * inv;
-    if (t > 0 && t < best) best = t;
-  }
+  for (int f = 0; f < F.rows(); ++f)
+    if (const auto h = ray_triangle_intersection(o, d, V.row(F(f, 0)), V.row(F(f, 1)), V.row(F(f, 2))))
+      best = std::min(best, h->t);
   return best;
 }
 
 }  // namespace
-
-double distance_to_mesh(const MatrixX3d& V, const MatrixX3i& F, const Vec3& p) {
-  double best = kInf;
-  for (int f = 0; f < F.rows(); ++f)
-    best = std::min(best, point_triangle_distance2(p, V.row(F(f, 0)).transpose(),
-                                                   V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()));
-  return std::sqrt(best);
-}
 
 int EmbedResult::num_inside() const {
   int k = 0;
@@ -334,26 +264,11 @@ struct SearchGraph {
   }
 };
 
-std::vector<double> dijkstra(const SearchGraph& s, const std::vector<int>& sources, std::vector<int>* pred) {
-  std::vector<double> dist(s.n, kInf);
-  if (pred) pred->assign(s.n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  for (int src : sources) dist[src] = 0.0, q.emplace(0.0, src);
-  while (!q.empty()) {
-    auto [d, i] = q.top();
-    q.pop();
-    if (d > dist[i]) continue;
-    for (int j : s.adj[i]) {
-      const double nd = d + (s.P.row(i) - s.P.row(j)).norm();
-      if (nd < dist[j]) {
-        dist[j] = nd;
-        if (pred) (*pred)[j] = i;
-        q.emplace(nd, j);
-      }
-    }
-  }
-  return dist;
+// Geodesic distances from the nearest of `sources` over the search graph, with predecessors.
+ShortestPaths geodesics(const SearchGraph& s, const std::vector<int>& sources) {
+  return shortest_paths(s.n, sources, [&](int i, auto&& visit) {
+    for (int j : s.adj[i]) visit(j, (s.P.row(i) - s.P.row(j)).norm());
+  });
 }
 
 SearchGraph search_graph(const MedialGraph& g) {
@@ -374,12 +289,11 @@ SearchGraph search_graph(const MedialGraph& g) {
     for (int m : s.adj[k]) s.weight[k] += 0.5 * (s.P.row(k) - s.P.row(m)).norm();
   s.dist.assign(static_cast<size_t>(s.n) * s.n, kInf);
   s.pred.assign(static_cast<size_t>(s.n) * s.n, -1);
-  std::vector<int> pred;
   for (int i = 0; i < s.n; ++i) {
-    const std::vector<double> d = dijkstra(s, {i}, &pred);
+    const ShortestPaths sp = geodesics(s, {i});
     for (int j = 0; j < s.n; ++j) {
-      s.dist[static_cast<size_t>(i) * s.n + j] = static_cast<float>(d[j]);
-      s.pred[static_cast<size_t>(i) * s.n + j] = pred[j];
+      s.dist[static_cast<size_t>(i) * s.n + j] = static_cast<float>(sp.distance[j]);
+      s.pred[static_cast<size_t>(i) * s.n + j] = sp.predecessor[j];
     }
   }
   std::vector<int> ends, junctions;
@@ -387,8 +301,8 @@ SearchGraph search_graph(const MedialGraph& g) {
     if (s.adj[k].size() <= 1) ends.push_back(k);
     if (s.adj[k].size() >= 3) junctions.push_back(k);
   }
-  s.end_dist = ends.empty() ? std::vector<double>(s.n, 0.0) : dijkstra(s, ends, nullptr);
-  s.junction_dist = junctions.empty() ? std::vector<double>(s.n, 0.0) : dijkstra(s, junctions, nullptr);
+  s.end_dist = ends.empty() ? std::vector<double>(s.n, 0.0) : geodesics(s, ends).distance;
+  s.junction_dist = junctions.empty() ? std::vector<double>(s.n, 0.0) : geodesics(s, junctions).distance;
   s.ymin = s.n ? s.P.col(1).minCoeff() : 0.0;
   return s;
 }
@@ -850,11 +764,14 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
     // graph node that is inside, on their own side.
     std::vector<bool> moved(t.size(), false);
     const Box mbox = bounding_box(V);
+    std::optional<ClosestPointIndex> surface;  // the report and the moves below need it
+    if (opts.report) surface.emplace(V, F);
     for (int j = 0; j < t.size(); ++j) {
       if (!opts.report || !placed[j] || winding_number(V, F, pos[j]) > 0.5) continue;
       const double side = t.joints[j].position.x();
-      auto [q, f] = closest_point(V, F, pos[j]);
-      if (f >= 0) {
+      const ClosestPointIndex::Hit h = surface->closest(pos[j]);
+      const Vec3 q = h.point;
+      if (const int f = h.face; f >= 0) {
         const Vec3 a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(), c = V.row(F(f, 2)).transpose();
         const Vec3 n = (b - a).cross(c - a).normalized();  // outward for a consistently oriented mesh
         const Vec3 o = q - n * (1e-9 * mbox.diagonal());
@@ -914,7 +831,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
       if (!opts.report) break;
       rep.winding_number = winding_number(V, F, rep.position);
       rep.inside = rep.winding_number > 0.5;
-      rep.distance_to_surface = distance_to_mesh(V, F, rep.position);
+      rep.distance_to_surface = surface->distance(rep.position);
       double dm = kInf;
       for (int k = 0; k < cs.E.rows(); ++k)
         dm = std::min(dm, segment_distance(rep.position, cs.P.row(cs.E(k, 0)).transpose(),

@@ -49,10 +49,6 @@ struct MedialGraphOptions {
 MedialGraph medial_graph(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
                          const MedialGraphOptions& opts = {});
 
-// Generalized winding number of the closed mesh around p (1 inside, 0 outside).
-double winding_number(const MatrixX3d& V, const MatrixX3i& F, const Eigen::Vector3d& p);
-// Unsigned distance from p to the mesh's triangles.
-double distance_to_mesh(const MatrixX3d& V, const MatrixX3i& F, const Eigen::Vector3d& p);
 
 struct EmbedOptions {
   MedialGraphOptions graph;

@@ -3,35 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <queue>
+
+#include "chimera/core/shortest_paths.hpp"
 
 namespace chimera {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Geodesic distances over the live (unpruned) nodes of the medial graph from `src`, with
 // predecessors.
-std::vector<double> geodesic(const MedialGraph& g, int src, std::vector<int>& pred) {
-  std::vector<double> d(g.num_nodes(), kInf);
-  pred.assign(g.num_nodes(), -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  d[src] = 0.0;
-  q.emplace(0.0, src);
-  while (!q.empty()) {
-    auto [di, i] = q.top();
-    q.pop();
-    if (di > d[i]) continue;
-    for (int j : g.adj[i]) {
-      if (g.pruned[j]) continue;
-      const double nd = di + (g.P.row(i) - g.P.row(j)).norm();
-      if (nd < d[j]) d[j] = nd, pred[j] = i, q.emplace(nd, j);
-    }
-  }
-  return d;
+ShortestPaths geodesic(const MedialGraph& g, int src) {
+  return shortest_paths(g.num_nodes(), {src}, [&](int i, auto&& visit) {
+    for (int j : g.adj[i])
+      if (!g.pruned[j]) visit(j, (g.P.row(i) - g.P.row(j)).norm());
+  });
 }
 
 struct Topology {
@@ -53,15 +38,16 @@ Topology topology(const MedialGraph& g, const GuessClassOptions& o) {
     if (d == 1 && g.P(i, 1) - ymin < o.ground * g.height) ends.push_back(i);
   }
   std::sort(ends.begin(), ends.end(), [&](int a, int b) { return g.P(a, 1) < g.P(b, 1); });
-  std::vector<int> pred;
   for (int e : ends) {
-    const std::vector<double> d = geodesic(g, e, pred);
+    const std::vector<double> d = geodesic(g, e).distance;
     bool separate = true;
     for (int f : t.feet) separate = separate && d[f] > o.same_foot * g.height;
     if (separate) t.feet.push_back(e);
   }
   if (t.feet.size() == 2) {
-    const std::vector<double> d = geodesic(g, t.feet[0], pred);
+    const ShortestPaths sp = geodesic(g, t.feet[0]);
+    const std::vector<double>& d = sp.distance;
+    const std::vector<int>& pred = sp.predecessor;
     if (std::isfinite(d[t.feet[1]])) {
       int pelvis = t.feet[1];
       for (int k = t.feet[1]; k >= 0; k = pred[k])
