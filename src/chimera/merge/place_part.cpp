@@ -9,6 +9,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "chimera/core/ray_triangle.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/merge/boundary_plane.hpp"
 #include "chimera/merge/merge_models.hpp"
@@ -95,22 +96,14 @@ Result<AttachSite> attach_site(const Mesh& main, const Vec3& origin, const Vec3&
   AttachSite best;
   best.distance = std::numeric_limits<double>::infinity();
   for (int f = 0; f < main.num_faces(); ++f) {
-    // Moller-Trumbore.
     const Vec3 a = main.V.row(main.F(f, 0)), b = main.V.row(main.F(f, 1)), c = main.V.row(main.F(f, 2));
-    const Vec3 e1 = b - a, e2 = c - a, p = d.cross(e2);
-    const double det = e1.dot(p);
-    if (std::abs(det) < 1e-300) continue;
-    const Vec3 s = origin - a;
-    const double u = s.dot(p) / det;
-    if (u < 0 || u > 1) continue;
-    const Vec3 q = s.cross(e1);
-    const double v = d.dot(q) / det, t = e2.dot(q) / det;
-    if (v < 0 || u + v > 1 || t <= 0 || t >= best.distance) continue;
-    const Vec3 n = e1.cross(e2);
+    const auto hit = ray_triangle_intersection(origin, d, a, b, c);
+    if (!hit || hit->t >= best.distance) continue;
+    const Vec3 n = (b - a).cross(c - a);
     if (n.dot(d) <= 0) continue;  // entering the surface
-    best.distance = t;
+    best.distance = hit->t;
     best.face = f;
-    best.point = origin + t * d;
+    best.point = origin + hit->t * d;
     best.normal = n.normalized();
   }
   if (best.face < 0) return bad_input("", "attach site: no surface found from the joint in that direction");

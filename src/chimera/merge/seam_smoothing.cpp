@@ -11,6 +11,8 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "chimera/core/vertex_adjacency.hpp"
+
 namespace chimera {
 
 namespace {
@@ -811,47 +813,14 @@ std::vector<int> smooth_seam(MatrixX3d& V, const MatrixX3i& F, const std::vector
                              const SeamSmoothingOptions& opts) {
   const int nv = static_cast<int>(V.rows());
   if (F.size() && (F.minCoeff() < 0 || F.maxCoeff() >= nv)) return {};
-  std::vector<int> start(nv + 1, 0), adj;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) start[F(f, k) + 1] += 2;
-  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
-  adj.resize(start[nv]);
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int f = 0; f < F.rows(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int v = F(f, k);
-        adj[fill[v]++] = F(f, (k + 1) % 3);
-        adj[fill[v]++] = F(f, (k + 2) % 3);
-      }
-  }
-  std::vector<int> ring(nv, -1), region;
+  std::vector<int> seam_vertices;
   for (int f : seam_faces)
-    for (int k = 0; f >= 0 && f < F.rows() && k < 3; ++k) {
-      const int v = F(f, k);
-      if (ring[v] < 0) {
-        ring[v] = 0;
-        region.push_back(v);
-      }
-    }
-  for (size_t head = 0; head < region.size(); ++head) {
-    const int v = region[head];
-    if (ring[v] >= opts.rings) continue;
-    for (int i = start[v]; i < start[v + 1]; ++i)
-      if (ring[adj[i]] < 0) {
-        ring[adj[i]] = ring[v] + 1;
-        region.push_back(adj[i]);
-      }
-  }
-  std::sort(region.begin(), region.end());
-  // Each interior edge appears twice around a vertex: dedupe, so the average is the umbrella.
-  std::vector<std::vector<int>> nbrs(region.size());
-  for (size_t r = 0; r < region.size(); ++r) {
-    const int v = region[r];
-    nbrs[r].assign(adj.begin() + start[v], adj.begin() + start[v + 1]);
-    std::sort(nbrs[r].begin(), nbrs[r].end());
-    nbrs[r].erase(std::unique(nbrs[r].begin(), nbrs[r].end()), nbrs[r].end());
-  }
+    for (int k = 0; f >= 0 && f < F.rows() && k < 3; ++k) seam_vertices.push_back(F(f, k));
+  const VertexAdjacency adj = vertex_adjacency(F, nv);
+  const std::vector<int> region = k_ring(adj, seam_vertices, opts.rings);
+  // The umbrella operator: the mean of each vertex's distinct neighbours.
+  std::vector<std::span<const int>> nbrs(region.size());
+  for (size_t r = 0; r < region.size(); ++r) nbrs[r] = adj.neighbours(region[r]);
   std::vector<Vec3> delta(region.size());
   for (int it = 0; it < opts.iterations; ++it)
     for (double step : {opts.lambda, opts.mu}) {
