@@ -9,19 +9,11 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "chimera/core/union_find.hpp"
+
 namespace chimera {
 
 namespace {
-
-struct UnionFind {
-  std::vector<int> p;
-  explicit UnionFind(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int find(int x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  void unite(int a, int b) { p[find(a)] = find(b); }
-};
 
 // Undirected edge -> the faces using it, each with the direction it traverses it (+1 for a<b).
 struct EdgeUse {

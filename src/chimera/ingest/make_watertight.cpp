@@ -14,6 +14,7 @@
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/self_intersection.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/winding_number.hpp"
 #include "chimera/ingest/transfer_weights.hpp"
 
 namespace chimera {
@@ -86,22 +87,13 @@ std::vector<std::vector<int>> component_faces(const MatrixX3i& F, int num_vertic
   return out;
 }
 
+// Area and signed volume of the faces listed.
 double area_of(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
-  double a = 0;
-  for (int f : faces) {
-    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
-    a += 0.5 * (q - p).cross(r - p).norm();
-  }
-  return a;
+  return surface_area(V, select_faces(F, faces));
 }
 
 double volume_of(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
-  double vol = 0;
-  for (int f : faces) {
-    const Eigen::Vector3d p = V.row(F(f, 0)), q = V.row(F(f, 1)), r = V.row(F(f, 2));
-    vol += p.dot(q.cross(r));
-  }
-  return vol / 6.0;
+  return signed_volume(V, select_faces(F, faces));
 }
 
 // Edge length of equilateral triangles that tile `area` with about `faces` of them.
@@ -113,21 +105,6 @@ struct Candidate {
   MatrixX3d V;
   MatrixX3i F;
 };
-
-// Generalized winding number of the closed surface (V, F restricted to `faces`) around p
-// (Van Oosterom and Strackee's solid angle of each triangle over 4 pi): 1 inside, 0 outside.
-double winding_number(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces, const Eigen::Vector3d& p) {
-  double sum = 0;
-  for (int f : faces) {
-    const Eigen::Vector3d a = V.row(F(f, 0)).transpose() - p, b = V.row(F(f, 1)).transpose() - p,
-                          c = V.row(F(f, 2)).transpose() - p;
-    const double la = a.norm(), lb = b.norm(), lc = c.norm();
-    const double num = a.dot(b.cross(c));
-    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-    sum += 2.0 * std::atan2(num, den);
-  }
-  return sum / (4.0 * 3.14159265358979323846);
-}
 
 // Drops shells that lie inside the others' volume without touching them: the union of a solid
 // with one inside it is the outer solid. Returns how many were dropped.
@@ -142,7 +119,7 @@ int drop_enclosed_shells(MatrixX3d& V, MatrixX3i& F) {
       if (d != c) others.insert(others.end(), shells[d].begin(), shells[d].end());
     const int f = shells[c][0];
     const Eigen::Vector3d p = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-    if (winding_number(V, F, others, p) > 0.5) {
+    if (winding_number(V, select_faces(F, others), p) > 0.5) {
       ++dropped;
       continue;
     }

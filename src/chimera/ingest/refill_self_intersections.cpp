@@ -16,21 +16,12 @@
 
 #include "chimera/core/self_intersection.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/union_find.hpp"
 #include "chimera/ingest/make_watertight.hpp"
 
 namespace chimera {
 
 namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
 
 // The surface being edited: faces are killed and added, vertices only added.
 struct Surface {
