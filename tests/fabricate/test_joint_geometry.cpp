@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include "chimera/core/closest_point_index.hpp"
 #include "chimera/fabricate/cut_pieces.hpp"
 #include "chimera/fabricate/joint_geometry.hpp"
 #include "chimera/fabricate/mesh_distance.hpp"
@@ -62,8 +63,8 @@ TEST(JointGeometry, PrimitivesAreClosedAndFitted) {
   EXPECT_EQ(test_checks::watertight_problem(in), "");
   EXPECT_EQ(test_checks::watertight_problem(out), "");
   EXPECT_LE(in.V.rowwise().norm().maxCoeff(), 2.0 + 1e-12);
-  EXPECT_GE(point_mesh_distance(Eigen::Vector3d::Zero(), out.V, out.F), 2.0 - 1e-12);
+  EXPECT_GE(ClosestPointIndex(out.V, out.F).distance(Eigen::Vector3d::Zero()), 2.0 - 1e-12);
   const Mesh cyl = cylinder_solid(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 3), 1.0, 24, Fit::Circumscribed);
   EXPECT_EQ(test_checks::watertight_problem(cyl), "");
-  EXPECT_GE(point_mesh_distance(Eigen::Vector3d(0, 0, 1.5), cyl.V, cyl.F), 1.0 - 1e-12);
+  EXPECT_GE(ClosestPointIndex(cyl.V, cyl.F).distance(Eigen::Vector3d(0, 0, 1.5)), 1.0 - 1e-12);
 }

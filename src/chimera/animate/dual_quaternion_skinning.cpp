@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "chimera/core/model.hpp"
+#include "chimera/core/nearest_rotation.hpp"
 #include "chimera/core/skinning.hpp"
 
 namespace chimera {
@@ -30,13 +31,7 @@ MatrixX3d dual_quaternion_skinning(const MatrixX3d& V, const SkinWeights& W, con
   for (int j = 0; j < nj; ++j) {
     const Eigen::Matrix3d A = skinning[j].block<3, 3>(0, 0);
     // Polar decomposition A = R S: R is the rotation the dual quaternion blends.
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
-    if (R.determinant() < 0) {
-      Eigen::Matrix3d U = svd.matrixU();
-      U.col(2) *= -1;
-      R = U * svd.matrixV().transpose();
-    }
+    const Eigen::Matrix3d R = nearest_rotation(A);
     scale[j] = R.transpose() * A;
     const Eigen::Quaterniond q(R);
     const Eigen::Vector3d t = skinning[j].block<3, 1>(0, 3);

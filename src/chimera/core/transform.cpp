@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/core/transform.hpp"
 
+#include "chimera/core/nearest_rotation.hpp"
+
 namespace chimera {
 
 Eigen::Matrix4d Trs::matrix() const {
@@ -20,9 +22,7 @@ Trs Trs::from_matrix(const Eigen::Matrix4d& m) {
   for (int i = 0; i < 3; ++i)
     if (out.s[i] != 0) rot.col(i) /= out.s[i];
   // Re-orthonormalize: accumulated float noise in inputs would otherwise leak into the quaternion.
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(rot, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  rot = svd.matrixU() * svd.matrixV().transpose();
-  out.r = Eigen::Quaterniond(rot).normalized();
+  out.r = Eigen::Quaterniond(nearest_rotation(rot)).normalized();
   return out;
 }
 

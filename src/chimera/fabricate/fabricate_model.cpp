@@ -12,7 +12,9 @@
 #include <set>
 #include <sstream>
 
+#include "chimera/core/closest_point_index.hpp"
 #include "chimera/core/geometry.hpp"
+#include "chimera/core/nearest_rotation.hpp"
 #include "chimera/core/point_index.hpp"
 #include "chimera/core/skeleton.hpp"
 #include "chimera/io/formats.hpp"
@@ -65,16 +67,7 @@ Eigen::Matrix4d translation(const Eigen::Vector3d& t) {
   return m;
 }
 
-Eigen::Matrix3d rotation_part(const Eigen::Matrix4d& m) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
-  if (R.determinant() < 0) {
-    Eigen::Matrix3d U = svd.matrixU();
-    U.col(2) *= -1;
-    R = U * svd.matrixV().transpose();
-  }
-  return R;
-}
+Eigen::Matrix3d rotation_part(const Eigen::Matrix4d& m) { return nearest_rotation(m.topLeftCorner<3, 3>()); }
 
 // A pose of the model scaled by s and shifted by t: roots move with the similarity, every local
 // translation scales.
@@ -233,6 +226,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       return a == root;
     };
     const PointIndex vindex(V);
+    const ClosestPointIndex surface_index(V, F);
     std::vector<JointSite> sites(J);
     std::vector<double> walls(J, 0.0), r_secs(J, 0.0);
     auto forced = [&](int j) { return facts[j].critical || facts[j].user; };
@@ -273,7 +267,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
         JointSite st = site;
         st.point = point;
         st.radius = r;
-        return point_mesh_distance(joint_centre(st, o.joint), V, F) - r - d - o.joint.bump_radius;
+        return surface_index.distance(joint_centre(st, o.joint)) - r - d - o.joint.bump_radius;
       };
       auto ball_at = [&](const CrossSection& cs) {
         double r = o.ball_fill * (cs.inradius - d - o.joint.bump_radius - o.min_wall_mm);
@@ -629,6 +623,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       // points; exact distances for those the nearest-vertex bound cannot rule out.
       const Mesh& void_mesh = res.balance.voids[piece];
       const PointIndex tv(T.V);
+      const ClosestPointIndex to_surface(T.V, T.F);
       double max_edge = 0;
       for (int f = 0; f < T.F.rows(); ++f)
         for (int e = 0; e < 3; ++e) max_edge = std::max(max_edge, (T.V.row(T.F(f, e)) - T.V.row(T.F(f, (e + 1) % 3))).norm());
@@ -640,7 +635,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       for (size_t n = 0; n < bound.size() && n < 4000; ++n) {
         if (bound[n].first - max_edge > w) break;
         const Eigen::Vector3d q = void_mesh.V.row(bound[n].second).transpose();
-        w = std::min(w, point_mesh_distance(q, T.V, T.F, bound[n].first + max_edge));
+        w = std::min(w, to_surface.distance(q));
       }
       res.min_wall = std::min(res.min_wall, w);
     }

@@ -1,17 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Exact point-to-triangle distances, for measuring clearances and walls of the printed pieces.
+// The gap between two printed surfaces near a joint, for measuring its clearance (point-to-mesh
+// distances are ClosestPointIndex queries, core/closest_point_index.hpp).
 #include <Eigen/Core>
 
 #include "chimera/core/mesh.hpp"
 
 namespace chimera {
-
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                               const Eigen::Vector3d& c);
-// Distance from p to the nearest face of (V, F); faces with a vertex farther than `reach` from p
-// are skipped when reach > 0 (infinity when none is left).
-double point_mesh_distance(const Eigen::Vector3d& p, const MatrixX3d& V, const MatrixX3i& F, double reach = 0);
 
 // Smallest distance between the surfaces of A and B near `centre` (within `radius`): every vertex,
 // edge midpoint and face centroid of each side against the other's faces. Between a tessellated
