@@ -10,6 +10,8 @@
 #include "chimera/core/closest_point_index.hpp"
 #include "chimera/core/closest_point_on_triangle.hpp"
 
+#include "../shared/unit_cube.hpp"
+
 using namespace chimera;
 using Eigen::Vector3d;
 
@@ -80,11 +82,9 @@ void test_mesh(int n, MatrixX3d& V, MatrixX3i& F) {
     for (int k = 0; k < 3; ++k) V.row(3 * i + k) = (centre + random_point(rng, 0.3)).transpose();
     F.row(i) << 3 * i, 3 * i + 1, 3 * i + 2;
   }
-  const int o = 3 * n;
-  V.bottomRows(8) << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  F.bottomRows(12) << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4,
-      3, 4, 7;
-  F.bottomRows(12).array() += o;
+  const Mesh cube = test_shapes::unit_cube();
+  V.bottomRows(8) = cube.V;
+  F.bottomRows(12) = cube.F.array() + 3 * n;
 }
 
 // The brute-force answer: every face, the first at the smallest distance.
@@ -122,11 +122,8 @@ TEST(ClosestPointIndex, SameAnswerAsEveryFace) {
 }
 
 TEST(ClosestPointIndex, CubeCornerTiesGoToTheLowestFace) {
-  MatrixX3d V(8, 3);
-  V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  MatrixX3i F(12, 3);
-  F << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7;
-  const ClosestPointIndex index(V, F);
+  const Mesh cube = test_shapes::unit_cube();
+  const ClosestPointIndex index(cube.V, cube.F);
   // Outside beyond corner 6 = (1,1,1): every face at that corner is at the same distance; face 2
   // (4,5,6) is the first of them.
   const auto h = index.closest({2, 2, 2});

@@ -9,6 +9,8 @@
 #include "chimera/core/mass_properties.hpp"
 #include "chimera/core/nearest_rotation.hpp"
 
+#include "../shared/unit_cube.hpp"
+
 using namespace chimera;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
@@ -43,19 +45,10 @@ TEST(NearestRotation, NoMatrixOnASampleOfRotationsIsCloser) {
   EXPECT_NEAR(nearest_rotation(mirror).determinant(), 1.0, 1e-12);
 }
 
-namespace {
-void unit_cube(MatrixX3d& V, MatrixX3i& F) {
-  V.resize(8, 3);
-  V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  F.resize(12, 3);
-  F << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7;
-}
-}  // namespace
 
 TEST(MassProperties, BoxFarFromTheOrigin) {
-  MatrixX3d V;
-  MatrixX3i F;
-  unit_cube(V, F);
+  MatrixX3d V = test_shapes::unit_cube().V;
+  const MatrixX3i F = test_shapes::unit_cube().F;
   V.col(0) *= 2.0;
   V.col(2) *= 3.0;
   V.rowwise() += Eigen::RowVector3d(1e3, -2e3, 3e3);

@@ -4,22 +4,14 @@
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/topology.hpp"
 
+#include "../shared/unit_cube.hpp"
+
 using namespace chimera;
 
-namespace {
-// A unit cube as 12 triangles, outward oriented, with 8 shared vertices.
-Mesh cube() {
-  Mesh m;
-  m.V.resize(8, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  m.F.resize(12, 3);
-  m.F << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7;
-  return m;
-}
-}  // namespace
+using test_shapes::unit_cube;
 
 TEST(Topology, CubeIsClosedGenusZero) {
-  Mesh m = cube();
+  Mesh m = unit_cube();
   auto r = analyze_topology(m.F, m.num_vertices());
   EXPECT_TRUE(r.closed());
   EXPECT_TRUE(r.manifold());
@@ -33,7 +25,7 @@ TEST(Topology, CubeIsClosedGenusZero) {
 }
 
 TEST(Topology, RemovingAFaceOpensOneLoop) {
-  Mesh m = cube();
+  Mesh m = unit_cube();
   m.F.conservativeResize(11, 3);
   auto r = analyze_topology(m.F, m.num_vertices());
   EXPECT_FALSE(r.closed());
@@ -45,7 +37,7 @@ TEST(Topology, RemovingAFaceOpensOneLoop) {
 }
 
 TEST(Topology, FlippedFaceIsInconsistent) {
-  Mesh m = cube();
+  Mesh m = unit_cube();
   std::swap(m.F(3, 1), m.F(3, 2));
   auto r = analyze_topology(m.F, m.num_vertices());
   EXPECT_FALSE(r.oriented());
@@ -54,7 +46,7 @@ TEST(Topology, FlippedFaceIsInconsistent) {
 
 TEST(Topology, WeldingSplitCornersRestoresClosedMesh) {
   // Un-indexed "flat" cube, as glTF exporters write it: 36 vertices.
-  Mesh c = cube(), m;
+  Mesh c = unit_cube(), m;
   m.V.resize(36, 3);
   m.F.resize(12, 3);
   for (int f = 0; f < 12; ++f)
@@ -70,7 +62,7 @@ TEST(Topology, WeldingSplitCornersRestoresClosedMesh) {
 }
 
 TEST(Topology, TwoCubesSharingAVertexArePinched) {
-  Mesh a = cube(), b = cube();
+  Mesh a = unit_cube(), b = unit_cube();
   b.V.rowwise() += Eigen::RowVector3d(1, 1, 1);
   append_mesh(a, b);
   weld_vertices(a);  // corner (1,1,1) is now shared
@@ -81,8 +73,8 @@ TEST(Topology, TwoCubesSharingAVertexArePinched) {
 }
 
 TEST(Topology, ToleranceWeldMergesNearbyPoints) {
-  Mesh m = cube();
-  Mesh b = cube();
+  Mesh m = unit_cube();
+  Mesh b = unit_cube();
   b.V.array() += 1e-7;
   append_mesh(m, b);
   weld_vertices(m, 1e-5);

@@ -12,20 +12,15 @@
 #include "chimera/ingest/transfer_weights.hpp"
 #include "chimera/io/load.hpp"
 
+#include "../shared/unit_cube.hpp"
+
 using namespace chimera;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Mesh unit_cube() {
-  Mesh m;
-  m.V.resize(8, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  m.F.resize(12, 3);
-  m.F << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 7, 2, 7, 6, 3, 0, 4, 3, 4, 7;
-  return m;
-}
+using test_shapes::unit_cube;
 
 // Latitude-longitude sphere, outward, closed: 2 poles plus (rings x segments) vertices.
 Mesh sphere(const Eigen::Vector3d& c, double r, int rings = 24, int segments = 48) {
