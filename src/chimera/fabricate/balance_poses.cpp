@@ -7,53 +7,12 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "chimera/core/convex_polygon.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/point_index.hpp"
 #include "chimera/fabricate/solid_primitives.hpp"
 
 namespace chimera {
-
-std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-double polygon_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
-  if (poly.empty()) return -std::numeric_limits<double>::infinity();
-  auto seg = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const Eigen::Vector2d ab = b - a;
-    const double l2 = ab.squaredNorm();
-    const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    return (a + t * ab - p).norm();
-  };
-  if (poly.size() < 3) return -seg(poly.front(), poly.back());
-  bool inside = true;
-  double dist = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < poly.size(); ++i) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
-    const Eigen::Vector2d e = b - a;
-    if (e.x() * (p - a).y() - e.y() * (p - a).x() < 0) inside = false;
-    dist = std::min(dist, seg(a, b));
-  }
-  return inside ? dist : -dist;
-}
 
 namespace {
 Eigen::Vector3d apply(const Eigen::Matrix4d& T, const Eigen::Vector3d& p) {
@@ -69,7 +28,7 @@ Eigen::Vector2d chebyshev_centre(const std::vector<Eigen::Vector2d>& poly, doubl
     hi = hi.cwiseMax(q);
   }
   Eigen::Vector2d best = (lo + hi) / 2;
-  margin = polygon_margin(poly, best);
+  margin = signed_distance_to_convex_polygon(poly, best);
   Eigen::Vector2d span = hi - lo;
   Eigen::Vector2d c = best;
   for (int level = 0; level < 6; ++level) {
@@ -77,7 +36,7 @@ Eigen::Vector2d chebyshev_centre(const std::vector<Eigen::Vector2d>& poly, doubl
     for (int i = 0; i <= n; ++i)
       for (int j = 0; j <= n; ++j) {
         const Eigen::Vector2d q = c - span / 2 + Eigen::Vector2d(span.x() * i / n, span.y() * j / n);
-        const double m = polygon_margin(poly, q);
+        const double m = signed_distance_to_convex_polygon(poly, q);
         if (m > margin) {
           margin = m;
           best = q;
@@ -237,7 +196,7 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
   };
   auto margin = [&](int k) {
     const Eigen::Vector3d c = com(k);
-    return polygon_margin(res.poses[k].support, Eigen::Vector2d(c.x(), c.z()));
+    return signed_distance_to_convex_polygon(res.poses[k].support, Eigen::Vector2d(c.x(), c.z()));
   };
   for (int k = 0; k < K; ++k) {
     res.poses[k].com_before = com(k);

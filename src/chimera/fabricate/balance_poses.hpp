@@ -52,11 +52,6 @@ struct BalanceResult {
   int candidates = 0;                    // voxels deep enough inside to be carvable
 };
 
-// Signed distance from p to the convex polygon (positive inside); a polygon of fewer than three
-// points is a segment or point and every p is outside it or on it.
-double polygon_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
-// Convex hull, counter-clockwise (Andrew's monotone chain).
-std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> pts);
 
 // pieces[0] is the torso, always carvable; others too when heavy (carve_min_fraction). Voxels of
 // each carvable piece at rest, deeper than min_wall, are carried rigidly by the piece's transform

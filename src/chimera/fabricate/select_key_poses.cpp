@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "chimera/core/convex_polygon.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
 #include "chimera/fabricate/balance_poses.hpp"
@@ -39,7 +40,7 @@ std::vector<KeyPoseScore> score_key_poses(const RiggedModel& m, const Clip& c, c
     for (int i = 0; i < Q.rows(); ++i)
       if (Q(i, 1) - ymin <= tol) contact.emplace_back(Q(i, 0), Q(i, 2));
     const Eigen::Vector3d com = R * mp.centroid + t;
-    s.margin = polygon_margin(convex_hull_2d(contact), Eigen::Vector2d(com.x(), com.z()));
+    s.margin = signed_distance_to_convex_polygon(convex_hull_2d(contact), Eigen::Vector2d(com.x(), com.z()));
     out.push_back(s);
   }
   return out;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "chimera/core/convex_polygon.hpp"
 #include "chimera/fabricate/balance_poses.hpp"
 
 namespace chimera {
@@ -30,7 +31,7 @@ Settled settle_pose(const MatrixX3d& points, const Eigen::Vector3d& com, const S
       area += 0.5 * ((hull[i] - hull[0]).x() * (hull[i + 1] - hull[0]).y() - (hull[i] - hull[0]).y() * (hull[i + 1] - hull[0]).x());
     const bool polygon = hull.size() >= 3 && area > o.contact_tolerance * o.contact_tolerance;
     const Eigen::Vector2d c2(c.x(), c.z());
-    if (polygon && (o.until_polygon || polygon_margin(hull, c2) >= 0)) break;
+    if (polygon && (o.until_polygon || signed_distance_to_convex_polygon(hull, c2) >= 0)) break;
     // Pivot: the edge the centre of mass is beyond, or the contact point, or the contact segment.
     Eigen::Vector2d pivot = hull.front(), axis2(0, 0);
     if (polygon) {

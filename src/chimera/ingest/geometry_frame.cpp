@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "chimera/core/convex_polygon.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skeleton.hpp"
 #include "chimera/rig/guess_class.hpp"
@@ -21,52 +22,10 @@ namespace {
 using Vec3 = Eigen::Vector3d;
 using Vec2 = Eigen::Vector2d;
 
-double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-// Convex hull, counter-clockwise, by Andrew's monotone chain (collinear points dropped).
-std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
-    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
-  });
-  p.erase(std::unique(p.begin(), p.end()), p.end());
-  if (p.size() < 3) return p;
-  std::vector<Vec2> h(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross2(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-double segment_distance2(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
-
 // Signed distance from q to the boundary of the convex polygon (positive inside); a hull of one
 // or two points has no inside.
 double signed_hull_distance(const std::vector<Vec2>& hull, const Vec2& q) {
-  if (hull.empty()) return -1e300;
-  if (hull.size() == 1) return -(q - hull[0]).norm();
-  double d = 1e300;
-  bool inside = hull.size() >= 3;
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Vec2& a = hull[i];
-    const Vec2& b = hull[(i + 1) % hull.size()];
-    d = std::min(d, segment_distance2(q, a, b));
-    if (cross2(a, b, q) < 0) inside = false;
-  }
-  return inside ? d : -d;
+  return hull.empty() ? -1e300 : signed_distance_to_convex_polygon(hull, q);
 }
 
 // One candidate ground: its contacts and how stably the shape rests on them.
@@ -99,7 +58,7 @@ Ground score_ground(const Shape& s, const Vec3& up, double band) {
       pts.emplace_back(v.dot(s.left), v.dot(fwd));
     }
   g.contacts = static_cast<int>(pts.size());
-  const std::vector<Vec2> hull = convex_hull(std::move(pts));
+  const std::vector<Vec2> hull = convex_hull_2d(std::move(pts));
   g.margin = signed_hull_distance(hull, Vec2(s.centroid.dot(s.left), s.centroid.dot(fwd))) / s.size;
   // A positive margin counts more on a tall extent; a negative one (tipping over) is not
   // forgiven by it.

@@ -7,7 +7,6 @@
 #include <limits>
 #include <numeric>
 #include <optional>
-#include <queue>
 #include <stdexcept>
 
 #include "chimera/core/closest_point_index.hpp"
