@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <numeric>
 #include <unordered_map>
 
 #include "chimera/core/closest_point_on_triangle.hpp"
