@@ -4,6 +4,7 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
@@ -11,8 +12,6 @@
 #include <iterator>
 
 #include "chimera/core/self_intersection.hpp"
-
-#include "chimera/core/cgal/surface_mesh.hpp"
 #include "chimera/core/topology.hpp"
 
 namespace chimera {
@@ -53,9 +52,10 @@ bool is_face_graph(const MatrixX3d& V, const MatrixX3i& F) {
 
 // The soup as a Surface_mesh whose face i is input face i.
 SM to_surface_mesh(const MatrixX3d& V, const MatrixX3i& F) {
-  std::vector<K::Point_3> points;
-  std::vector<std::array<std::size_t, 3>> faces;
-  cgal::to_polygon_soup(V, F, points, faces);
+  std::vector<K::Point_3> points(V.rows());
+  for (int i = 0; i < V.rows(); ++i) points[i] = K::Point_3(V(i, 0), V(i, 1), V(i, 2));
+  std::vector<std::array<std::size_t, 3>> faces(F.rows());
+  for (int f = 0; f < F.rows(); ++f) faces[f] = {std::size_t(F(f, 0)), std::size_t(F(f, 1)), std::size_t(F(f, 2))};
   // orient_polygon_soup splits non-manifold vertices so that the soup becomes a valid face graph;
   // faces keep their order, so Surface_mesh face i is input face i. A soup that is a valid mesh
   // already (every closed repository surface) skips it.

@@ -11,12 +11,12 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "chimera/core/cgal/surface_mesh.hpp"
 #include "chimera/fabricate/solid_boolean.hpp"
 
 namespace chimera {
@@ -26,9 +26,14 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 
 template <class K>
 CGAL::Surface_mesh<typename K::Point_3> to_sm(const Mesh& m) {
-  auto sm = cgal::to_surface_mesh<typename K::Point_3>(m.V, m.F);
-  if (!sm) throw std::runtime_error("operand is not a manifold surface");
-  return std::move(*sm);
+  using SM = CGAL::Surface_mesh<typename K::Point_3>;
+  SM sm;
+  std::vector<typename SM::Vertex_index> vs(m.V.rows());
+  for (int i = 0; i < m.V.rows(); ++i) vs[i] = sm.add_vertex(typename K::Point_3(m.V(i, 0), m.V(i, 1), m.V(i, 2)));
+  for (int f = 0; f < m.F.rows(); ++f)
+    if (sm.add_face(vs[m.F(f, 0)], vs[m.F(f, 1)], vs[m.F(f, 2)]) == SM::null_face())
+      throw std::runtime_error("operand is not a manifold surface");
+  return sm;
 }
 
 template <class SM>
@@ -36,7 +41,18 @@ Mesh from_sm(SM& sm) {
   sm.collect_garbage();
   if (!CGAL::is_triangle_mesh(sm)) PMP::triangulate_faces(sm);
   Mesh out;
-  cgal::from_surface_mesh(sm, out.V, out.F);  // all triangles now
+  out.V.resize(sm.number_of_vertices(), 3);
+  for (auto v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    out.V.row(v.idx()) << CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z());
+  }
+  out.F.resize(sm.number_of_faces(), 3);
+  int f = 0;
+  for (auto fd : sm.faces()) {
+    int k = 0;
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) out.F(f, k++) = static_cast<int>(v.idx());
+    ++f;
+  }
   return out;
 }
 

@@ -7,12 +7,12 @@
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <array>
 #include <iterator>
 #include <vector>
 
-#include "chimera/core/cgal/surface_mesh.hpp"
 #include "chimera/ingest/make_watertight.hpp"
 
 namespace chimera {
@@ -25,9 +25,10 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 
 HoleFilling fill_holes(const MatrixX3d& V, const MatrixX3i& F, bool fair, MatrixX3d& V_out, MatrixX3i& F_out) {
   HoleFilling r;
-  std::vector<K::Point_3> points;
-  std::vector<std::array<std::size_t, 3>> faces;
-  cgal::to_polygon_soup(V, F, points, faces);
+  std::vector<K::Point_3> points(V.rows());
+  for (int i = 0; i < V.rows(); ++i) points[i] = K::Point_3(V(i, 0), V(i, 1), V(i, 2));
+  std::vector<std::array<std::size_t, 3>> faces(F.rows());
+  for (int f = 0; f < F.rows(); ++f) faces[f] = {std::size_t(F(f, 0)), std::size_t(F(f, 1)), std::size_t(F(f, 2))};
   // Orienting the soup also splits the vertices where the surface is not a manifold (three faces
   // on an edge, two cones at a vertex): a halfedge structure cannot hold those.
   const std::size_t n_in = points.size();
@@ -83,10 +84,13 @@ int fill_flagged_holes(const MatrixX3d& V, const MatrixX3i& F, const std::vector
                        MatrixX3d& V_new, MatrixX3i& F_patch) {
   V_new.resize(0, 3);
   F_patch.resize(0, 3);
+  SurfaceMesh sm;
   const int n = static_cast<int>(V.rows());
-  auto built = cgal::to_surface_mesh<K::Point_3>(V, F);
-  if (!built) return -1;
-  SurfaceMesh& sm = *built;
+  for (int i = 0; i < n; ++i) sm.add_vertex(K::Point_3(V(i, 0), V(i, 1), V(i, 2)));
+  for (int f = 0; f < F.rows(); ++f)
+    if (sm.add_face(SurfaceMesh::Vertex_index(F(f, 0)), SurfaceMesh::Vertex_index(F(f, 1)),
+                    SurfaceMesh::Vertex_index(F(f, 2))) == SurfaceMesh::null_face())
+      return -1;
   std::vector<SurfaceMesh::Halfedge_index> cycles;
   PMP::extract_boundary_cycles(sm, std::back_inserter(cycles));
   std::vector<SurfaceMesh::Face_index> patch_faces;
@@ -130,9 +134,11 @@ int fill_flagged_holes(const MatrixX3d& V, const MatrixX3i& F, const std::vector
 }
 
 bool remove_self_intersections_locally(MatrixX3d& V, MatrixX3i& F) {
-  auto built = cgal::to_surface_mesh<K::Point_3>(V, F);
-  if (!built) return false;
-  SurfaceMesh& sm = *built;
+  SurfaceMesh sm;
+  std::vector<SurfaceMesh::Vertex_index> vs(V.rows());
+  for (int i = 0; i < V.rows(); ++i) vs[i] = sm.add_vertex(K::Point_3(V(i, 0), V(i, 1), V(i, 2)));
+  for (int f = 0; f < F.rows(); ++f)
+    if (sm.add_face(vs[F(f, 0)], vs[F(f, 1)], vs[F(f, 2)]) == SurfaceMesh::null_face()) return false;
   try {
     // Experimental in CGAL 5.5: removes the faces around each intersection, grows the region
     // until a patch fits, and refills it (keeping the genus).
@@ -141,9 +147,22 @@ bool remove_self_intersections_locally(MatrixX3d& V, MatrixX3i& F) {
     return false;
   }
   if (!CGAL::is_closed(sm) || PMP::does_self_intersect(sm)) return false;
-  MatrixX3d V2;
-  MatrixX3i F2;
-  if (!cgal::from_surface_mesh(sm, V2, F2)) return false;
+  sm.collect_garbage();
+  MatrixX3d V2(sm.number_of_vertices(), 3);
+  for (auto v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    V2.row(v.idx()) << p.x(), p.y(), p.z();
+  }
+  MatrixX3i F2(sm.number_of_faces(), 3);
+  int f = 0;
+  for (auto fd : sm.faces()) {
+    int k = 0;
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) {
+      if (k == 3) return false;
+      F2(f, k++) = static_cast<int>(v.idx());
+    }
+    ++f;
+  }
   V = std::move(V2);
   F = std::move(F2);
   return true;

@@ -4,12 +4,11 @@
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <string>
-#include <stdexcept>
 #include <vector>
 
-#include "chimera/core/cgal/surface_mesh.hpp"
 #include "chimera/ingest/make_watertight.hpp"
 
 namespace chimera {
@@ -22,13 +21,32 @@ using SurfaceMesh = CGAL::Surface_mesh<K::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 SurfaceMesh to_surface_mesh(const Solid& s) {
-  auto sm = cgal::to_surface_mesh<K::Point_3>(s.V, s.F);
-  if (!sm) throw std::runtime_error("operand is not a manifold surface");
-  return std::move(*sm);
+  SurfaceMesh sm;
+  std::vector<SurfaceMesh::Vertex_index> vs(s.V.rows());
+  for (int i = 0; i < s.V.rows(); ++i) vs[i] = sm.add_vertex(K::Point_3(s.V(i, 0), s.V(i, 1), s.V(i, 2)));
+  for (int f = 0; f < s.F.rows(); ++f)
+    if (sm.add_face(vs[s.F(f, 0)], vs[s.F(f, 1)], vs[s.F(f, 2)]) == SurfaceMesh::null_face())
+      throw std::runtime_error("operand is not a manifold surface");
+  return sm;
 }
 
 void from_surface_mesh(SurfaceMesh& sm, MatrixX3d& V, MatrixX3i& F) {
-  if (!cgal::from_surface_mesh(sm, V, F)) throw std::runtime_error("non-triangular face in the result");
+  sm.collect_garbage();
+  V.resize(sm.number_of_vertices(), 3);
+  for (auto v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    V.row(v.idx()) << CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z());
+  }
+  F.resize(sm.number_of_faces(), 3);
+  int f = 0;
+  for (auto fd : sm.faces()) {
+    int k = 0;
+    for (auto v : vertices_around_face(sm.halfedge(fd), sm)) {
+      if (k == 3) throw std::runtime_error("non-triangular face in the result");
+      F(f, k++) = static_cast<int>(v.idx());
+    }
+    ++f;
+  }
 }
 }  // namespace
 

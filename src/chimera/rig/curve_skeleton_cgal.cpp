@@ -3,6 +3,7 @@
 // lives here.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
+#include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_cost.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Midpoint_placement.h>
@@ -15,7 +16,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "chimera/core/cgal/surface_mesh.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/rig/curve_skeleton.hpp"
@@ -116,10 +116,12 @@ Result<CurveSkeleton> curve_skeleton(const MatrixX3d& V, const MatrixX3i& F,
                                      const CurveSkeletonOptions& opts) {
   if (const std::string why = check_input(V, F); !why.empty()) return bad_input("", why);
   return guard("", [&]() -> CurveSkeleton {
-    int bad_face = -1;
-    auto built = cgal::to_surface_mesh<Kernel::Point_3>(V, F, &bad_face);
-    if (!built) throw InputError("mesh is not an oriented 2-manifold (face " + std::to_string(bad_face) + ")");
-    SurfaceMesh& sm = *built;
+    SurfaceMesh sm;
+    std::vector<SurfaceMesh::Vertex_index> vid(V.rows());
+    for (int i = 0; i < V.rows(); ++i) vid[i] = sm.add_vertex(Kernel::Point_3(V(i, 0), V(i, 1), V(i, 2)));
+    for (int f = 0; f < F.rows(); ++f)
+      if (sm.add_face(vid[F(f, 0)], vid[F(f, 1)], vid[F(f, 2)]) == SurfaceMesh::null_face())
+        throw InputError("mesh is not an oriented 2-manifold (face " + std::to_string(f) + ")");
 
     // The flow's cost grows with the vertex count (its initial Voronoi poles and its final
     // collapse dominate), while the skeleton only needs the limbs resolved: decimate first.
