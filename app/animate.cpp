@@ -22,6 +22,7 @@ int run_animate(const AnimateArgs& a) {
   if (!anim) return report(anim.error());
   const std::string name = add_clip_first(m, anim->clip);
   if (Status s = io::save_model(m, a.out); !s) return report(s.error());
+  for (const auto& w : anim->warnings) std::fprintf(stderr, "chimera: warning: %s\n", w.c_str());
 
   if (a.json) {
     nlohmann::json j = animation_json(*anim, name, m);
@@ -30,8 +31,9 @@ int run_animate(const AnimateArgs& a) {
     std::cout << j.dump(2) << "\n";
   } else {
     const Clip& c = m.clips.front();
-    std::printf("wrote %s: clip '%s' (%s, %.2f s, %zu joints animated)\n", a.out.c_str(), c.name.c_str(),
-                anim->mode.c_str(), c.duration(), c.channels.size());
+    std::printf("wrote %s: clip '%s' (%s, %.2f s, %zu joints animated; largest edge stretch %.2fx at %.2f s)\n",
+                a.out.c_str(), c.name.c_str(), anim->mode.c_str(), c.duration(), c.channels.size(),
+                anim->check.max_stretch, anim->check.stretch_time);
   }
   return kExitOk;
 }

@@ -32,6 +32,18 @@ void describe(const AutomaticClip& a, nlohmann::json& info) {
 
 }  // namespace
 
+nlohmann::json surface_check_json(const SurfaceCheck& c) {
+  return {{"clip", c.clip},
+          {"samples", c.samples},
+          {"max_stretch", c.max_stretch},
+          {"stretch_time_s", c.stretch_time},
+          {"stretch_joint", c.stretch_joint},
+          {"bone_distance", c.bone_distance},
+          {"bone_distance_height", c.bone_distance_height},
+          {"bone_distance_time_s", c.bone_distance_time},
+          {"bone_distance_joint", c.bone_distance_joint}};
+}
+
 Status check_animate_choice(const AnimateArgs& a) {
   const int modes = !a.clip.empty() + !a.bvh.empty() + !a.gait.empty() + a.flap + a.survey;
   if (modes > 1) return bad_input(a.in, "choose at most one of --clip, --bvh, --gait, --flap and --survey");
@@ -68,13 +80,20 @@ Result<Animation> compute_animation(const RiggedModel& m, const AnimateArgs& a) 
     clip = carry(a.clip);
   } else if (!a.bvh.empty()) {
     out.mode = "bvh";
-    auto b = io::load_model(a.bvh);
+    auto b = io::load_model_with_warnings(a.bvh);
     if (!b) return b.error();
-    auto rt = retarget_bvh(*b, m);
+    for (const auto& w : b->warnings) out.warnings.push_back(a.bvh + ": " + w);
+    if (!b->warnings.empty()) info["bvh_warnings"] = b->warnings;
+    auto rt = retarget_bvh(b->model, m);
     if (!rt) return in_file(rt.error(), a.bvh);
     info["mapped_joints"] = rt->mapped.size();
     info["root_scale"] = rt->scale;
     info["upper_body"] = rt->upper_body;
+    if (!rt->root.empty()) info["root_joint"] = rt->root;
+    const FootSlip& fs = rt->foot_slip;
+    if (fs.stances > 0)
+      info["foot_slip"] = {{"stances", fs.stances}, {"leg_lengths", fs.after_legs}, {"units", fs.after},
+                           {"before_planting_leg_lengths", fs.before_legs}};
     clip = std::move(rt->clip);
   } else if (!a.gait.empty()) {
     out.mode = a.gait;
@@ -107,6 +126,10 @@ Result<Animation> compute_animation(const RiggedModel& m, const AnimateArgs& a) 
   }
   if (!clip) return in_file(clip.error(), a.in);
   out.clip = std::move(*clip);
+  SurfaceCheckOptions so;
+  so.max_stretch = a.max_stretch;
+  out.check = clip_surface_check(m, out.clip, so);
+  if (!out.check.passed(so)) return in_file(surface_check_error(out.check, so), a.in);
   return out;
 }
 
@@ -129,6 +152,7 @@ nlohmann::json animation_json(const Animation& a, const std::string& clip, const
     j["keys"] = c->num_keys();
   }
   j.update(a.info);
+  j["surface_check"] = surface_check_json(a.check);
   return j;
 }
 

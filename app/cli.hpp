@@ -16,6 +16,8 @@ constexpr int kExitBadInput = 2;
 
 // Prints the one-line error and returns the matching exit code.
 int report(const Error& e);
+// Prints "chimera: warning: FILE: message" for each warning a reader returned.
+void warn(const std::string& file, const std::vector<std::string>& warnings);
 
 struct InspectArgs {
   std::string file;
@@ -104,6 +106,9 @@ struct AnimateArgs {
   bool survey = false;
   std::string out;
   bool json = false;
+  // --max-stretch: the largest edge stretch (skinned / rest length) the new clip may reach at any
+  // instant; above it the clip is an error, not a file. Default: SurfaceCheckOptions::max_stretch (8).
+  double max_stretch = 8.0;
 };
 int run_animate(const AnimateArgs& a);
 

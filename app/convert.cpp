@@ -45,9 +45,9 @@ int run_convert(const ConvertArgs& a) {
   if (a.height_mm > 0 && a.units != "mm") return report(bad_input(a.out, "--height-mm needs --units mm"));
   io::LoadOptions lo;
   for (const auto& f : a.anims) lo.extra_clips.emplace_back(f);
-  auto r = io::load_model(a.in, lo);
-  if (!r) return report(r.error());
-  RiggedModel& m = r.value();
+  auto loaded = io::load_model_with_warnings(a.in, lo);
+  if (!loaded) return report(loaded.error());
+  RiggedModel& m = loaded->model;
   if (!a.pose.empty())
     if (Status s = apply_pose(m, a.pose, a.in); !s) return report(s.error());
 
@@ -55,6 +55,7 @@ int run_convert(const ConvertArgs& a) {
   so.units = a.units == "mm" ? io::Units::Millimetres : io::Units::Model;
   so.height_mm = a.height_mm;
   if (Status s = io::save_model(m, a.out, so); !s) return report(s.error());
+  warn(a.in, loaded->warnings);
 
   if (a.json) {
     nlohmann::json j{{"input", a.in}, {"output", a.out}, {"vertices", m.mesh.num_vertices()},

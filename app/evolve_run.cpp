@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "chimera/animate/automatic_clip.hpp"
+#include "chimera/animate/clip_surface_check.hpp"
 #include "chimera/core/file.hpp"
 #include "chimera/evolve/evolve_set.hpp"
 #include "chimera/evolve/render_thumbnail.hpp"
@@ -31,15 +32,51 @@ using nlohmann::json;
 bool is_cancelled(const EvolveHooks& h) { return h.cancelled && h.cancelled(); }
 Error cancelled_error(const fs::path& where) { return internal_error(where.string(), "cancelled"); }
 
+// Surface checks (animate/clip_surface_check.hpp) of the clips one generation wrote.
+struct SurfaceSummary {
+  int clips = 0;          // clips checked (the suggestions' own, carried and automatic)
+  int dropped = 0;        // automatic clips over the limit, not written (the suggestion keeps what it has)
+  int over_limit = 0;     // written clips over the limit (a source's own clip)
+  double max_stretch = 1.0;
+  std::string worst;      // "NAME.glb: CLIP at T s (JOINT)"
+  void add(const std::string& file, const SurfaceCheck& c, const SurfaceCheckOptions& o) {
+    ++clips;
+    if (!c.passed(o)) ++over_limit;
+    if (c.max_stretch > max_stretch) {
+      max_stretch = c.max_stretch;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " at %.2f s", c.stretch_time);
+      worst = file + ": " + c.clip + buf + " (" + c.stretch_joint + ")";
+    }
+  }
+  nlohmann::json to_json(const SurfaceCheckOptions& o) const {
+    return {{"clips", clips}, {"max_stretch", max_stretch}, {"worst", worst}, {"over_limit", over_limit},
+            {"dropped", dropped}, {"limit", o.max_stretch}};
+  }
+};
+
 // The one place suggestions become files (the animate stage will add clips here).
 // A suggestion with parts from other sources, or without a clip of its own (its main body came
 // from an unrigged mesh), gets the automatic clip first (animate/automatic_clip.hpp: its sources'
 // clips carried over, else a walk, flap or sway), so that every suggestion opens animated with
-// all its parts moving; one that cannot move keeps what it has.
-Status write_suggestion_glb(const RiggedModel& m, const fs::path& file) {
-  if (!m.clips.empty() && m.source_clips.empty()) return io::save_model(m, file);
+// all its parts moving; one that cannot move keeps what it has. Every clip written is surface
+// checked; an automatic clip that stretches the surface past the limit is not written.
+Status write_suggestion_glb(const RiggedModel& m, const fs::path& file, SurfaceSummary& surface) {
+  const SurfaceCheckOptions so;
   RiggedModel animated = m;
-  if (auto c = automatic_clip(m)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+  if (m.clips.empty() || !m.source_clips.empty())
+    if (auto c = automatic_clip(m)) {
+      const SurfaceCheck check = clip_surface_check(m, c->clip, so);
+      if (check.passed(so)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+      else ++surface.dropped;
+    }
+  const std::string name = file.filename().string();
+  for (const Clip& c : animated.clips) surface.add(name, clip_surface_check(animated, c, so), so);
+  for (const SourceClip& c : animated.source_clips) {
+    SurfaceCheck check = clip_surface_check(animated, c.clip, so);
+    check.clip = c.source + ":" + c.clip.name;
+    surface.add(name, check, so);
+  }
   return io::save_model(animated, file);
 }
 
@@ -246,6 +283,7 @@ Status write_text(const fs::path& file, const std::string& text) {
 
 struct GenerationFiles {
   double render_seconds = 0, write_seconds = 0;
+  SurfaceSummary surface;
 };
 
 // Writes gen_N/ into dir (which the caller renames into place).
@@ -256,7 +294,7 @@ Result<GenerationFiles> write_generation(const fs::path& dir, int generation, co
   for (const Individual& x : s) {
     if (is_cancelled(hooks)) return cancelled_error(dir);
     auto t0 = std::chrono::steady_clock::now();
-    if (Status st = write_suggestion_glb(x.model, dir / (x.name + ".glb")); !st) return st.error();
+    if (Status st = write_suggestion_glb(x.model, dir / (x.name + ".glb"), t.surface); !st) return st.error();
     auto t1 = std::chrono::steady_clock::now();
     auto png = render_thumbnail(x.model);
     if (!png) return png.error();
@@ -352,6 +390,7 @@ Status evolve_into(const fs::path& run_dir, EvolveRunState& st, std::map<int, In
                                {"tools", tj},
                                {"merge_seconds", r->merge_seconds},
                                {"render_seconds", files->render_seconds},
+                               {"surface_check", files->surface.to_json(SurfaceCheckOptions{})},
                                {"stopped", stop}});
     if (hooks.generation_done) hooks.generation_done(sum.generations.back());
   }

@@ -14,9 +14,9 @@ namespace chimera::app {
 int run_inspect(const InspectArgs& a) {
   io::LoadOptions opts;
   for (const auto& f : a.anims) opts.extra_clips.emplace_back(f);
-  auto r = io::load_model(a.file, opts);
-  if (!r) return report(r.error());
-  const RiggedModel& m = r.value();
+  auto loaded = io::load_model_with_warnings(a.file, opts);
+  if (!loaded) return report(loaded.error());
+  const RiggedModel& m = loaded->model;
   const Mesh& mesh = m.mesh;
 
   const TopologyReport topo = analyze_topology(mesh.F, mesh.num_vertices());
@@ -60,6 +60,8 @@ int run_inspect(const InspectArgs& a) {
                       {"parent", jt.parent >= 0 ? nlohmann::json(m.skeleton.joints[jt.parent].name) : nlohmann::json(nullptr)},
                       {"label", jt.label}});
   j["joint_list"] = joints;
+  if (!loaded->warnings.empty()) j["warnings"] = loaded->warnings;
+  warn(a.file, loaded->warnings);
 
   if (a.json) {
     std::cout << j.dump(2) << "\n";

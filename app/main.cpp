@@ -12,6 +12,10 @@ int report(const Error& e) {
   return e.kind == ErrorKind::BadInput ? kExitBadInput : kExitInternal;
 }
 
+void warn(const std::string& file, const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "chimera: warning: %s: %s\n", file.c_str(), w.c_str());
+}
+
 }  // namespace chimera::app
 
 int main(int argc, char** argv) {
@@ -132,7 +136,12 @@ int main(int argc, char** argv) {
   ag->excludes(af)->excludes(asv);
   af->excludes(asv);
   ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
-  ca->add_flag("--json", animate.json, "Print what was made (mode, clip, duration, sources or legs) as JSON");
+  ca->add_option("--max-stretch", animate.max_stretch,
+                 "Refuse a clip that stretches a mesh edge beyond this many times its rest length (default 8; the "
+                 "bundled artist clips reach 6.2)")
+      ->check(CLI::PositiveNumber);
+  ca->add_flag("--json", animate.json,
+               "Print what was made (mode, clip, duration, sources or legs, surface check, foot slip) as JSON");
 
   PosesArgs poses;
   auto* cp = app.add_subcommand("poses", "Write N poses of a clip as posed .glb and .obj files plus poses.json");

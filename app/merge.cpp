@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "animate_run.hpp"
+#include "chimera/animate/clip_surface_check.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
@@ -107,6 +109,13 @@ int run_merge(const MergeArgs& a) {
   auto merged = merge_part(*main, *donor, a.part, o);
   if (!merged) return report(merged.error());
   const RiggedModel& m = merged->model;
+  // The clips the merged model carries (main's and the donors' source clips) keep the surface whole.
+  auto checks = check_model_clips(m);
+  if (!checks) {
+    Error e = checks.error();
+    e.file = a.main;
+    return report(e);
+  }
   if (Status s = io::save_model(m, a.out); !s) return report(s.error());
 
   const TopologyReport topo = analyze_topology(m.mesh.F, m.mesh.num_vertices());
@@ -126,6 +135,9 @@ int run_merge(const MergeArgs& a) {
                      {"manifold", topo.manifold()},
                      {"components", topo.components},
                      {"steps", steps}};
+    nlohmann::json sc = nlohmann::json::array();
+    for (const SurfaceCheck& c : *checks) sc.push_back(surface_check_json(c));
+    j["surface_check"] = sc;
     std::cout << j.dump(2) << "\n";
   } else {
     for (const auto& s : merged->steps) {

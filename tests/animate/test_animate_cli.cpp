@@ -5,10 +5,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+#include <sstream>
+
 #include "../cli/process.hpp"
 #include "../shared/node_checkers.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
+#include "../shared/ingested.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;
@@ -83,6 +87,64 @@ TEST(AnimateCli, GaitTrotFlapAndBvh) {
     EXPECT_GT(j["channels"].get<int>(), 0) << flags[0];
     if (flags[0] == "--bvh") EXPECT_EQ(j["upper_body"], true);
     fs::remove(out);
+  }
+}
+
+// The README's example (man, ingested, with 131_01) and CesiumMan with 131_03: the body stays
+// whole (surface check under 8x at every instant, reported), the capture's root drives the hips,
+// stance feet slip at most 5% of the leg; a tighter --max-stretch is an error naming clip, time
+// and joint, and writes nothing.
+TEST(AnimateCli, BvhOntoManAndCesiumManKeepsTheSurfaceWhole) {
+  ScratchDir dir;
+  const fs::path mocap = fs::path(CHIMERA_DATA_DIR) / "mocap_cmu_131";
+  for (const auto& [file, capture] : {std::pair<std::string, std::string>{"man/man.off", "131_01"},
+                                      std::pair<std::string, std::string>{"cesium_man/CesiumMan.glb", "131_03"}}) {
+    const Result<RiggedModel>& m = test::ingested(file);
+    ASSERT_TRUE(m.ok()) << m.error().what();
+    const fs::path in = dir / (fs::path(file).stem().string() + ".glb"), out = dir / "out.glb";
+    ASSERT_TRUE(io::save_model(m.value(), in).ok());
+    const std::string bvh = (mocap / (capture + ".bvh")).string();
+    const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string(), "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    const json j = json::parse(r.out);
+    const json& sc = j["surface_check"];
+    std::printf("[%s <- %s] surface check: stretch %.2fx at %.2f s (%s), bone distance %.3f of the height; root %s; "
+                "foot slip %s\n",
+                file.c_str(), capture.c_str(), sc["max_stretch"].get<double>(), sc["stretch_time_s"].get<double>(),
+                sc["stretch_joint"].get<std::string>().c_str(), sc["bone_distance_height"].get<double>(),
+                j["root_joint"].get<std::string>().c_str(), j.value("foot_slip", json::object()).dump().c_str());
+    EXPECT_LT(sc["max_stretch"].get<double>(), 8.0);
+    EXPECT_GE(sc["samples"].get<int>(), 24);
+    EXPECT_EQ(sc["clip"], capture);
+    if (capture == "131_01") {
+      ASSERT_TRUE(j.contains("foot_slip"));
+      EXPECT_LE(j["foot_slip"]["leg_lengths"].get<double>(), 0.05);
+    }
+    ASSERT_TRUE(fs::exists(out));
+    fs::remove(out);
+    // The same with a limit the clip exceeds: one line naming clip, time and joint; no file.
+    const RunResult bad = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--max-stretch", "1.01", "--out", out.string()});
+    expect_one_line_error(bad, "clip '" + capture + "' stretches an edge");
+    EXPECT_NE(bad.err.find(" s (joint "), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // A capture whose Frames: count is wrong loads with one warning line; the clip is written.
+  {
+    std::ifstream f(mocap / "131_01.bvh");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    std::string text = ss.str();
+    const size_t at = text.find("Frames: 994");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 11, "Frames: 1000");
+    const fs::path wrong = dir / "wrong_count.bvh", in = dir / "man.glb", out = dir / "counted.glb";
+    std::ofstream(wrong) << text;
+    const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--bvh", wrong.string(), "--out", out.string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+    EXPECT_EQ(r.err_lines()[0].rfind("chimera: warning: " + wrong.string() + ": 'Frames: 1000' but 994", 0), 0u) << r.err;
+    EXPECT_TRUE(fs::exists(out));
   }
 }
 

@@ -38,11 +38,25 @@ void check_walk(const RiggedModel& bvh, const RiggedModel& target, const Retarge
   EXPECT_GE(r.mapped.size(), 12u) << who;
   EXPECT_FALSE(r.upper_body);
   EXPECT_EQ(validate_clip(r.clip, s.size()), "") << who;
-  // Root: the torso chain's first joint, whose path the BVH's hips give.
+  // Root: the joint both legs hang from (found here from the labels, not from what the retarget
+  // says it drove), whose path the BVH's hips give.
   int root = -1;
-  for (int j = 0; j < s.size() && root < 0; ++j)
-    if (s.joints[j].label == "torso") root = j;
+  {
+    int l = -1, rr = -1;
+    for (int j = 0; j < s.size(); ++j) {
+      const int p = s.joints[j].parent;
+      const std::string pl = p >= 0 ? s.joints[p].label : "";
+      if (s.joints[j].label == "leg.L" && pl != "leg.L" && l < 0) l = j;
+      if (s.joints[j].label == "leg.R" && pl != "leg.R" && rr < 0) rr = j;
+    }
+    ASSERT_GE(l, 0);
+    ASSERT_GE(rr, 0);
+    for (int a = s.joints[l].parent; a >= 0 && root < 0; a = s.joints[a].parent)
+      for (int b = s.joints[rr].parent; b >= 0; b = s.joints[b].parent)
+        if (a == b) { root = a; break; }
+  }
   ASSERT_GE(root, 0);
+  EXPECT_EQ(r.root, s.joints[root].name) << who;
   double height = 0;
   for (const auto& G : rest_global_transforms(s)) height = std::max(height, G(1, 3));
   const double D = r.clip.duration();

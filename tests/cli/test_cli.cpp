@@ -106,6 +106,9 @@ const std::map<std::string, std::vector<std::string>> kCorpus = {
     {"index_out_of_range.off", {"index", "range"}},
     {"truncated.iqm", {"truncat", "short", "end", "size", "beyond", "outside", "range"}},
     {"wrong_values_per_frame.bvh", {"frame", "values", "channels"}},
+    {"frame_time_zero.bvh", {"frame time"}},
+    {"frame_time_negative.bvh", {"frame time"}},
+    {"too_few_values.bvh", {"values", "channels"}},
     {"text_named.glb", {"magic", "not a glb", "not a gltf", "glTF"}},
     {"png_named.obj", {"obj", "not a model", "no triangles", "empty", "parse", "read", "import"}},
     {"empty.glb", {"empty"}},
@@ -171,6 +174,31 @@ std::string param_name(const ::testing::TestParamInfo<fs::path>& info) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(corpus_files()), param_name);
+
+// Exported captures often get `Frames:` wrong: they load with the frame lines present and one
+// warning line; a root without position channels is an in-place capture.
+TEST(BadInputCorpus, BvhFrameCountMismatchLoadsWithOneWarning) {
+  const fs::path ok = kBad / "accepted";
+  for (const char* name : {"frames_count_too_high.bvh", "frames_count_too_low.bvh", "in_place_root.bvh"}) {
+    SCOPED_TRACE(name);
+    const fs::path file = ok / name;
+    const RunResult r = chimera_run({"inspect", file.string(), "--json"});
+    ASSERT_EQ(r.exit_code, 0) << describe({"inspect", file.string()}, r);
+    const json j = json::parse(r.out);
+    ASSERT_EQ(j["clips"].size(), 1u);
+    // Three frame lines at 1/30 s: 2/30 s long, whatever the count said.
+    EXPECT_NEAR(j["clips"][0]["duration"].get<double>(), 2 * 0.0333333, 1e-6);
+    const auto lines = r.err_lines();
+    if (std::string(name) == "in_place_root.bvh") {
+      EXPECT_TRUE(lines.empty()) << r.err;
+      continue;
+    }
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_EQ(lines[0].rfind("chimera: warning: " + file.string() + ": 'Frames: ", 0), 0u) << lines[0];
+    EXPECT_NE(lines[0].find("3"), std::string::npos) << lines[0];
+    ASSERT_EQ(j["warnings"].size(), 1u);
+  }
+}
 
 // The files the corruptions start from load: so each corpus file fails for its own defect.
 TEST(BadInputCorpus, UncorruptedOriginalsLoad) {

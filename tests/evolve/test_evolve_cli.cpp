@@ -11,6 +11,7 @@
 #include <set>
 
 #include "../cli/process.hpp"
+#include "chimera/animate/clip_surface_check.hpp"
 #include "../shared/node_checkers.hpp"
 #include "chimera/core/skin.hpp"
 #include "chimera/core/topology.hpp"
@@ -77,6 +78,14 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
     std::printf("generation %d: diversity %.4f, %d tried, %d failed, %d implausible\n", g["generation"].get<int>(),
                 g["diversity"].get<double>(), g["candidates"].get<int>(), g["failed"].get<int>(),
                 g["implausible"].get<int>());
+    // Every clip written passed the surface check (issue 24); the numbers are in the summary.
+    const json& sc = g["surface_check"];
+    std::printf("  surface check: %d clips, largest stretch %.2fx (%s), %d over the limit, %d automatic clips dropped\n",
+                sc["clips"].get<int>(), sc["max_stretch"].get<double>(), sc["worst"].get<std::string>().c_str(),
+                sc["over_limit"].get<int>(), sc["dropped"].get<int>());
+    EXPECT_GE(sc["clips"].get<int>(), 12);
+    EXPECT_EQ(sc["over_limit"], 0) << sc.dump();
+    EXPECT_LT(sc["max_stretch"].get<double>(), sc["limit"].get<double>()) << sc.dump();
   }
 
   const json lineage = read_json(out / "lineage.json");
@@ -84,7 +93,7 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
   for (const auto& s : lineage["shapes"]) by_id[s["id"]] = s;
   std::set<std::string> tools;
   int suggestions = 0, centaurs = 0;
-  double worst_residual = 0, worst_input_residual = 0;
+  double worst_residual = 0, worst_input_residual = 0, worst_stretch = 1;
   std::string worst_what;
   for (const auto& [id, s] : by_id) {
     const fs::path glb = out / s["file"].get<std::string>();
@@ -106,6 +115,17 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
     EXPECT_EQ(t.components, 1) << glb;
     EXPECT_TRUE(m->rigged()) << glb;
     EXPECT_EQ(chimera::validate_weights(m->weights, 1e-5), "") << glb;
+    // Every clip in the file, re-checked from the file itself, keeps the surface whole.
+    for (const chimera::Clip& c : m->clips) {
+      const chimera::SurfaceCheck sc = chimera::clip_surface_check(*m, c);
+      EXPECT_LT(sc.max_stretch, 8.0) << glb << " clip " << c.name << " at " << sc.stretch_time << " s";
+      worst_stretch = std::max(worst_stretch, sc.max_stretch);
+    }
+    for (const chimera::SourceClip& c : m->source_clips) {
+      const chimera::SurfaceCheck sc = chimera::clip_surface_check(*m, c.clip);
+      EXPECT_LT(sc.max_stretch, 8.0) << glb << " source clip " << c.source << ":" << c.clip.name;
+      worst_stretch = std::max(worst_stretch, sc.max_stretch);
+    }
     if (res > worst_residual) worst_what = "#" + std::to_string(id) + " " + s["tool"].get<std::string>() + " " +
                                            s["detail"].get<std::string>();
     worst_residual = std::max(worst_residual, res);
@@ -136,6 +156,7 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
       ADD_FAILURE() << "node or tests/external/node_modules missing: run scripts/bootstrap";
     }
   }
+  std::printf("largest edge stretch of any clip of any suggestion, re-checked from the files: %.2fx\n", worst_stretch);
   EXPECT_EQ(suggestions, 36);
   EXPECT_EQ(tools, (std::set<std::string>{"combine", "increase", "insert", "replace"}));
   EXPECT_GE(centaurs, 1);

@@ -154,8 +154,14 @@ TEST(Bvh, BadInputIsRejectedWithOneLine) {
             std::string::npos);
   EXPECT_NE(error_of("word.bvh", one_joint_bvh(h6, "0 0 0 0 zero 0\n")).find("not a number"), std::string::npos);
   EXPECT_NE(error_of("nan.bvh", one_joint_bvh(h6, "0 0 0 0 nan 0\n")).find("NaN"), std::string::npos);
-  EXPECT_NE(error_of("trunc.bvh", one_joint_bvh(h6, "0 0 0 0 0 0\n", 3)).find("truncated"), std::string::npos);
-  EXPECT_NE(error_of("extra.bvh", one_joint_bvh(h6, "0 0 0 0 0 0\n0 0 0 0 0 0\n")).find("more frame lines"),
+  EXPECT_NE(error_of("time0.bvh", one_joint_bvh(h6, "0 0 0 0 0 0\n").replace(one_joint_bvh(h6, "").find("0.5"), 3, "0"))
+                .find("frame time must be positive"),
+            std::string::npos);
+  EXPECT_NE(error_of("timeneg.bvh", one_joint_bvh(h6, "0 0 0 0 0 0\n").replace(one_joint_bvh(h6, "").find("0.5"), 3, "-0.5"))
+                .find("frame time must be positive"),
+            std::string::npos);
+  // A short line in the middle is not a cut file: an error, even when the count is off.
+  EXPECT_NE(error_of("short_mid.bvh", one_joint_bvh(h6, "0 0 0 0 0 0\n0 0 0\n0 0 0 0 0 0\n", 5)).find("has 3 values, expected 6"),
             std::string::npos);
   EXPECT_NE(error_of("dup.bvh", one_joint_bvh("2 Xrotation Xrotation", "0 0\n")).find("duplicate channel"), std::string::npos);
   EXPECT_NE(error_of("noframes.bvh", one_joint_bvh(h6, "", 0)).find("no frames"), std::string::npos);
@@ -169,4 +175,52 @@ TEST(Bvh, BadInputIsRejectedWithOneLine) {
     ASSERT_FALSE(r.ok());
     EXPECT_NE(r.error().message.find("has 7 values, expected 9"), std::string::npos) << r.error().message;
   }
+}
+
+// Exported captures often get `Frames:` wrong: the frame lines present are used, with a warning.
+TEST(Bvh, FrameCountMismatchLoadsTheLinesPresentWithAWarning) {
+  const std::string h6 = "6 Xposition Yposition Zposition Zrotation Xrotation Yrotation";
+  const std::string two = "0 0 0 0 0 0\n1 0 0 0 0 0\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    size_t keys;
+  };
+  const std::vector<Case> cases = {
+      {"high.bvh", one_joint_bvh(h6, two, 7), 2},                     // says 7, has 2
+      {"low.bvh", one_joint_bvh(h6, two, 1), 2},                      // says 1, has 2
+      {"cut.bvh", one_joint_bvh(h6, two + "2 0 0 0", 3), 2},          // cut inside the third line
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::vector<std::string> warnings;
+    auto r = io::read_bvh(write_temp(c.name, c.text), &warnings);
+    ASSERT_TRUE(r.ok()) << r.error().what();
+    ASSERT_EQ(r->clips.size(), 1u);
+    ASSERT_EQ(r->clips[0].channels.size(), 1u);
+    EXPECT_EQ(r->clips[0].channels[0].translation.times.size(), c.keys);
+    EXPECT_NEAR(r->clips[0].duration(), 0.5 * (c.keys - 1), 1e-12);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_EQ(warnings[0].find('\n'), std::string::npos);
+    EXPECT_EQ(warnings[0].rfind("'Frames: ", 0), 0u) << warnings[0];
+    // load_model_with_warnings hands the same line to the app.
+    auto l = io::load_model_with_warnings(write_temp(c.name, c.text));
+    ASSERT_TRUE(l.ok());
+    EXPECT_EQ(l->warnings, warnings);
+  }
+  // A count that agrees gives none.
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(io::read_bvh(write_temp("ok.bvh", one_joint_bvh(h6, two, 2)), &warnings).ok());
+  EXPECT_TRUE(warnings.empty());
+}
+
+// A root without position channels is an in-place capture: it loads, its root only turns.
+TEST(Bvh, RootWithoutTranslationIsAnInPlaceCapture) {
+  auto r = io::load_model(write_temp("inplace.bvh", one_joint_bvh("3 Zrotation Xrotation Yrotation", "0 0 0\n0 90 0\n", 2)));
+  ASSERT_TRUE(r.ok()) << r.error().what();
+  ASSERT_EQ(r->clips[0].channels.size(), 1u);
+  EXPECT_TRUE(r->clips[0].channels[0].translation.empty());
+  EXPECT_EQ(r->clips[0].channels[0].rotation.times.size(), 2u);
+  const auto G = global_transforms(r->skeleton, sample_clip(r->skeleton, r->clips[0], 0.5));
+  EXPECT_TRUE((G[0].block<3, 1>(0, 3).isApprox(Eigen::Vector3d(1, 2, 3))));  // stays at its OFFSET
 }

@@ -7,6 +7,7 @@
 
 #include "chimera/animate/limb_chains.hpp"
 #include "chimera/animate/pose_clip.hpp"
+#include "chimera/animate/two_bone_ik.hpp"
 
 namespace chimera {
 
@@ -15,23 +16,6 @@ namespace {
 Eigen::Vector3d pos(const Eigen::Matrix4d& G) { return G.block<3, 1>(0, 3); }
 
 double wrap01(double x) { return x - std::floor(x); }
-
-// Knee position of a two-bone chain hip -> knee -> foot (bone lengths a, b) reaching target T,
-// bending in the plane of `pole` (a direction from the hip-target line towards the knee).
-Eigen::Vector3d two_bone_knee(const Eigen::Vector3d& H, const Eigen::Vector3d& T, double a, double b,
-                              const Eigen::Vector3d& pole) {
-  Eigen::Vector3d u = T - H;
-  double d = u.norm();
-  if (d < 1e-12) u = Eigen::Vector3d::UnitY() * -1.0, d = 1e-12;
-  u /= d;
-  d = std::clamp(d, std::abs(a - b) + 1e-9, a + b - 1e-9);
-  const double cos_a = std::clamp((a * a + d * d - b * b) / (2 * a * d), -1.0, 1.0);
-  Eigen::Vector3d v = pole - pole.dot(u) * u;
-  if (v.norm() < 1e-9) v = Eigen::Vector3d::UnitZ() - u.z() * u;
-  if (v.norm() < 1e-9) v = Eigen::Vector3d::UnitX().cross(u);
-  v.normalize();
-  return H + a * (cos_a * u + std::sqrt(1 - cos_a * cos_a) * v);
-}
 
 }  // namespace
 
@@ -159,17 +143,8 @@ Result<GaitResult> gait(const RiggedModel& m, const GaitOptions& o) {
         rotate_in_model_space(s, G, g.hip, Eigen::Quaterniond::FromTwoVectors(F - H, target - H), local);
         continue;
       }
-      const Eigen::Vector3d K = pos(G[g.knee]), F = pos(G[g.foot]);
-      const double a = (K - H).norm(), b = (F - K).norm();
       // Knees bend the way they are bent at rest; a straight leg bends its knee forward.
-      const Eigen::Vector3d line = (F - H).normalized();
-      Eigen::Vector3d pole = (K - H) - (K - H).dot(line) * line;
-      if (pole.norm() < 0.02 * a) pole = Eigen::Vector3d::UnitZ();
-      const Eigen::Vector3d K2 = two_bone_knee(H, target, a, b, pole.normalized());
-      rotate_in_model_space(s, G, g.hip, Eigen::Quaterniond::FromTwoVectors(K - H, K2 - H), local);
-      G = global_transforms(s, local);
-      const Eigen::Vector3d K3 = pos(G[g.knee]), F3 = pos(G[g.foot]);
-      rotate_in_model_space(s, G, g.knee, Eigen::Quaterniond::FromTwoVectors(F3 - K3, target - K3), local);
+      reach_two_bones(s, local, g.hip, g.knee, g.foot, target, Eigen::Vector3d::UnitZ());
     }
     poses.push_back(std::move(local));
   }

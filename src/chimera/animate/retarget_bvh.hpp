@@ -6,11 +6,14 @@
 // bone. That handles different bone lengths (directions, not offsets, are copied; the root's path
 // is scaled by the leg-length ratio), different rest poses (each bone gets a rest-offset rotation
 // aligning the BVH rest direction to the target's) and rotation orders (io composes the BVH
-// channels in their listed order before this sees them).
+// channels in their listed order before this sees them). The capture's root path drives the root
+// of the target's leg subtree (the pelvis), so the whole body travels; stance feet are then held
+// in place by two-bone IK (plant_feet).
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "chimera/animate/plant_feet.hpp"
 #include "chimera/core/animation.hpp"
 #include "chimera/core/model.hpp"
 #include "chimera/core/status.hpp"
@@ -19,7 +22,7 @@ namespace chimera {
 
 enum class RetargetScope {
   Auto,       // Full when the target has biped legs (leg.L/leg.R), else UpperBody
-  Full,       // hips (with the root's path), spine, neck, head, arms, legs
+  Full,       // the leg subtree's root (with the root's path), spine, neck, head, arms, legs
   UpperBody,  // neck, head and arms only, no root motion: a centaur's human half
 };
 
@@ -30,6 +33,10 @@ struct RetargetOptions {
   // forward; false keeps the heading the capture had.
   bool face_forward = true;
   std::string name;  // clip name; empty: the BVH clip's
+  // Hold each stance foot in place by IK (stances from the capture's own feet, see plant_feet);
+  // false leaves the feet where the copied rotations put them.
+  bool plant_feet = true;
+  ContactOptions contacts;
 };
 
 struct RetargetResult {
@@ -37,6 +44,8 @@ struct RetargetResult {
   std::vector<std::pair<std::string, std::string>> mapped;  // (BVH joint, target joint)
   double scale = 1.0;  // target leg length / BVH leg length, applied to the root's path
   bool upper_body = false;
+  std::string root;    // the target joint the capture's root path drives (empty: none, upper body)
+  FootSlip foot_slip;  // stance foot slip before and after planting (zero stances: none found)
 };
 
 // The (family, role) a BVH joint name stands for, e.g. "LeftUpLeg" -> ("leg.L", "upper"); an empty

@@ -53,6 +53,9 @@ class BvhParser {
  public:
   explicit BvhParser(std::string_view text) : w_(bvh_words(text)) {}
 
+  // What was accepted but the user should hear about (after parse).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+
   RiggedModel parse(const std::string& clip_name) {
     expect("HIERARCHY");
     while (peek_is("ROOT")) {
@@ -191,7 +194,7 @@ class BvhParser {
     long n = 0;
     auto [p, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), n);
     if (ec != std::errc() || p != rest.data() + rest.size()) fail("frame count '" + std::string(rest) + "' is not an integer");
-    if (n <= 0) fail("MOTION has no frames");
+    if (n < 0) fail("negative frame count");
     return n;
   }
 
@@ -204,7 +207,7 @@ class BvhParser {
     if (rest.rfind(":", 0) == 0) rest.remove_prefix(1);
     if (rest.empty()) rest = next("the frame time");
     const double t = number(rest);
-    if (!(t > 0)) fail("frame time must be positive");
+    if (!(t > 0)) fail("frame time must be positive, not " + std::string(rest));
     return t;
   }
 
@@ -215,6 +218,32 @@ class BvhParser {
       if (j.channels[k].rotation)
         q = q * Eigen::AngleAxisd(values[k] * M_PI / 180.0, Eigen::Vector3d::Unit(j.channels[k].axis));
     return q.normalized();
+  }
+
+  // One frame line's values as keys at time t.
+  void add_frame(Clip& clip, const std::vector<int>& channel_of, const std::vector<double>& values, double t) const {
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      if (channel_of[j] < 0) continue;
+      const BvhJoint& bj = joints_[j];
+      JointAnimation& a = clip.channels[channel_of[j]];
+      const double* v = values.data() + bj.first_value;
+      bool rot = false, pos = false;
+      Eigen::Vector3d tr = skeleton_.joints[j].rest.t;
+      for (std::size_t k = 0; k < bj.channels.size(); ++k) {
+        if (bj.channels[k].rotation) rot = true;
+        else pos = true, tr[bj.channels[k].axis] = v[k];  // absolute local position
+      }
+      if (rot) {
+        Eigen::Quaterniond q = channel_rotation(bj, v);
+        if (!a.rotation.values.empty() && q.dot(a.rotation.values.back()) < 0) q.coeffs() *= -1;
+        a.rotation.times.push_back(t);
+        a.rotation.values.push_back(q);
+      }
+      if (pos) {
+        a.translation.times.push_back(t);
+        a.translation.values.push_back(tr);
+      }
+    }
   }
 
   RiggedModel build(const std::string& clip_name, long frames, double frame_time) {
@@ -235,45 +264,31 @@ class BvhParser {
     }
     if (num_values_ == 0) throw InputError("BVH hierarchy has no channels");
 
-    // Frame lines: the words after "Frame Time: t", grouped by their line number.
+    // Frame lines: the words after "Frame Time: t", grouped by their line number. All complete
+    // lines are read whatever `Frames:` says (exporters often get it wrong), with a warning; a
+    // short last line is dropped only when the count says the file was cut before its end.
     std::vector<double> values(num_values_);
-    for (long f = 0; f < frames; ++f) {
-      if (at_end())
-        throw InputError("truncated: Frames says " + std::to_string(frames) + ", file has " + std::to_string(f));
+    long f = 0;
+    for (; !at_end(); ++f) {
       const int line = w_[i_].line;
       int n = 0;
       for (; !at_end() && w_[i_].line == line; ++n, ++i_)
         if (n < num_values_) values[n] = number(w_[i_].text);
-      if (n != num_values_)
+      if (n != num_values_) {
+        if (n < num_values_ && at_end() && f < frames && f > 0) {
+          warnings_.push_back("'Frames: " + std::to_string(frames) + "' but the file ends inside frame " + std::to_string(f + 1) +
+                              " (line " + std::to_string(line) + "); using the " + std::to_string(f) + " complete frames");
+          break;
+        }
         throw InputError("line " + std::to_string(line) + ": frame " + std::to_string(f) + " has " + std::to_string(n) +
-                         " values, expected " + std::to_string(num_values_));
-      const double t = f * frame_time;
-      for (std::size_t j = 0; j < joints_.size(); ++j) {
-        if (channel_of[j] < 0) continue;
-        const BvhJoint& bj = joints_[j];
-        JointAnimation& a = clip.channels[channel_of[j]];
-        const double* v = values.data() + bj.first_value;
-        bool rot = false, pos = false;
-        Eigen::Vector3d tr = skeleton_.joints[j].rest.t;
-        for (std::size_t k = 0; k < bj.channels.size(); ++k) {
-          if (bj.channels[k].rotation) rot = true;
-          else pos = true, tr[bj.channels[k].axis] = v[k];  // absolute local position
-        }
-        if (rot) {
-          Eigen::Quaterniond q = channel_rotation(bj, v);
-          if (!a.rotation.values.empty() && q.dot(a.rotation.values.back()) < 0) q.coeffs() *= -1;
-          a.rotation.times.push_back(t);
-          a.rotation.values.push_back(q);
-        }
-        if (pos) {
-          a.translation.times.push_back(t);
-          a.translation.values.push_back(tr);
-        }
+                         " values, expected " + std::to_string(num_values_) + " (the CHANNELS declared)");
       }
+      add_frame(clip, channel_of, values, f * frame_time);
     }
-    if (!at_end())
-      throw InputError("line " + std::to_string(w_[i_].line) + ": more frame lines than 'Frames: " +
-                       std::to_string(frames) + "'");
+    if (f == 0) throw InputError("MOTION has no frames");
+    if (warnings_.empty() && f != frames)
+      warnings_.push_back("'Frames: " + std::to_string(frames) + "' but " + std::to_string(f) + " frame lines follow; using the " +
+                          std::to_string(f));
     m.clips.push_back(std::move(clip));
     return m;
   }
@@ -284,18 +299,21 @@ class BvhParser {
   std::vector<BvhJoint> joints_;  // parallel to skeleton_.joints (End Sites have no channels)
   std::set<std::string> names_;
   int num_values_ = 0;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace
 
-Result<RiggedModel> read_bvh(const std::filesystem::path& path) {
+Result<RiggedModel> read_bvh(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   return guard(path.string(), [&]() -> RiggedModel {
     auto bytes = read_file_bytes(path);
     if (!bytes) throw InputError(bytes.error().message);
     const auto& b = bytes.value();
     std::string_view text(reinterpret_cast<const char*>(b.data()), b.size());
     if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.remove_prefix(3);
-    RiggedModel m = BvhParser(text).parse(path.stem().string());
+    BvhParser parser(text);
+    RiggedModel m = parser.parse(path.stem().string());
+    if (warnings) warnings->insert(warnings->end(), parser.warnings().begin(), parser.warnings().end());
     m.meta.source_file = path.string();
     m.meta.name = path.stem().string();
     return m;

@@ -5,6 +5,7 @@
 // InputError-derived Error naming the problem.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "chimera/core/model.hpp"
@@ -20,8 +21,9 @@ Result<RiggedModel> read_iqm(const std::filesystem::path& path, bool sibling_ani
 std::vector<std::filesystem::path> iqm_attached_files(const std::filesystem::path& path);
 Result<std::vector<Clip>> read_iqm_clips(const std::filesystem::path& path, const Skeleton& skeleton);
 Result<RiggedModel> read_off(const std::filesystem::path& path);
-// A BVH file as a model with a skeleton, one clip and no mesh.
-Result<RiggedModel> read_bvh(const std::filesystem::path& path);
+// A BVH file as a model with a skeleton, one clip and no mesh. What it accepted but the user should
+// hear about (a `Frames:` count that disagrees with the frame lines) is appended to *warnings.
+Result<RiggedModel> read_bvh(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
 Result<RiggedModel> read_with_assimp(const std::filesystem::path& path);
 
 Status write_glb(const RiggedModel& m, const std::filesystem::path& path, int max_influences, bool binary);

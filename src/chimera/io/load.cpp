@@ -41,13 +41,13 @@ Format sniff(const fs::path& path) {
   return Format::Unknown;
 }
 
-Result<RiggedModel> read_any(const fs::path& path, bool sibling_animations) {
+Result<RiggedModel> read_any(const fs::path& path, bool sibling_animations, std::vector<std::string>* warnings) {
   switch (sniff(path)) {
     case Format::Glb:
     case Format::Gltf: return read_gltf(path);
     case Format::Iqm: return read_iqm(path, sibling_animations);
     case Format::Off: return read_off(path);
-    case Format::Bvh: return read_bvh(path);
+    case Format::Bvh: return read_bvh(path, warnings);
     case Format::Assimp: return read_with_assimp(path);
     case Format::Unknown: break;
   }
@@ -81,7 +81,7 @@ Status attach_clip_file(RiggedModel& m, const fs::path& file) {
     if (!r) return r.error();
     clips = std::move(r.value());
   } else {
-    auto r = read_any(file, false);
+    auto r = read_any(file, false, nullptr);
     if (!r) return r.error();
     clips = remap_clips(r->clips, r->skeleton, m.skeleton);
   }
@@ -112,7 +112,14 @@ const char* supported_input_formats() {
 }
 
 Result<RiggedModel> load_model(const fs::path& path, const LoadOptions& opts) {
+  auto r = load_model_with_warnings(path, opts);
+  if (!r) return r.error();
+  return std::move(r->model);
+}
+
+Result<LoadedModel> load_model_with_warnings(const fs::path& path, const LoadOptions& opts) {
   std::error_code ec;
+  LoadedModel out;
   if (!fs::exists(path, ec)) return bad_input(path.string(), "no such file");
   if (fs::is_directory(path, ec)) return bad_input(path.string(), "is a directory, not a model file");
   const std::uintmax_t size = fs::file_size(path, ec);
@@ -120,12 +127,12 @@ Result<RiggedModel> load_model(const fs::path& path, const LoadOptions& opts) {
   if (!ec && opts.max_file_bytes && size > opts.max_file_bytes)
     return bad_input(path.string(), "file of " + std::to_string(size) + " bytes exceeds the input limit of " +
                                         std::to_string(opts.max_file_bytes) + " bytes");
-  auto r = read_any(path, opts.sibling_animations);
-  if (!r) return r;
+  auto r = read_any(path, opts.sibling_animations, &out.warnings);
+  if (!r) return r.error();
   RiggedModel& m = r.value();
   for (const auto& f : opts.extra_clips)
     if (Status s = attach_clip_file(m, f); !s) return s.error();
-  return guard(path.string(), [&]() -> RiggedModel {
+  auto checked = guard(path.string(), [&]() -> RiggedModel {
     if (m.mesh.V.rows() && m.mesh.F.rows()) weld_model(m);
     if (m.meta.source_file.empty()) m.meta.source_file = path.string();
     if (m.meta.name.empty()) m.meta.name = path.stem().string();
@@ -135,6 +142,9 @@ Result<RiggedModel> load_model(const fs::path& path, const LoadOptions& opts) {
       if (auto e = validate_model(m); !e.empty()) throw InputError(e);
     return std::move(m);
   });
+  if (!checked) return checked.error();
+  out.model = std::move(checked.value());
+  return out;
 }
 
 }  // namespace chimera::io

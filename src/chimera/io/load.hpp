@@ -3,6 +3,7 @@
 // Reading characters from files: one entry point that picks the reader by content and extension.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "chimera/core/model.hpp"
@@ -24,6 +25,15 @@ struct LoadOptions {
 // Reads glTF (.glb/.gltf), IQM, OFF/COFF, BVH, and through assimp FBX, DAE, X, OBJ, PLY, STL.
 // The result is welded (one vertex per surface point), validated, with normalized weights.
 Result<RiggedModel> load_model(const std::filesystem::path& path, const LoadOptions& opts = {});
+
+// A model and what its readers accepted but the user should hear about, one line each without the
+// file name (a BVH whose `Frames:` count disagrees with its frame lines). The app prints them; the
+// library does not.
+struct LoadedModel {
+  RiggedModel model;
+  std::vector<std::string> warnings;
+};
+Result<LoadedModel> load_model_with_warnings(const std::filesystem::path& path, const LoadOptions& opts = {});
 
 // Every file load_model(path, opts) reads: the model, the clip files, and for IQM the .cfg files
 // beside it and the animations they name. Their hash identifies an input (repository dedup).

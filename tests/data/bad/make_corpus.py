@@ -192,7 +192,8 @@ Frame Time: 0.0333333
 def main():
     os.makedirs(ACCEPTED, exist_ok=True)
     for name in os.listdir(HERE):
-        if name not in ("make_corpus.py", "README.txt", "accepted") and not name.startswith("."):
+        # fuzz/ holds inputs the fuzzers found (tests/io/test_bad_corpus.cpp), kept as they are.
+        if name not in ("make_corpus.py", "README.txt", "accepted", "fuzz") and not name.startswith("."):
             os.remove(os.path.join(HERE, name))
 
     # Valid inputs the corruptions start from (accepted/ : must load).
@@ -202,6 +203,16 @@ def main():
     write("tetrahedron.iqm", iqm_tetrahedron(), ACCEPTED)
     write("two_joints.bvh", BVH_HIERARCHY + "0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10 0 0\n0 0 0 0 0 0 20 0 0\n",
           ACCEPTED)
+    # Exported captures whose "Frames:" count is wrong: they load with one warning line, using
+    # the frame lines present (5 promised, 3 there; 2 promised, 3 there).
+    frames3 = "0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10 0 0\n0 0 0 0 0 0 20 0 0\n"
+    write("frames_count_too_high.bvh", BVH_HIERARCHY.replace("Frames: 3", "Frames: 5") + frames3, ACCEPTED)
+    write("frames_count_too_low.bvh", BVH_HIERARCHY.replace("Frames: 3", "Frames: 2") + frames3, ACCEPTED)
+    # A root without position channels: an in-place capture.
+    write("in_place_root.bvh",
+          BVH_HIERARCHY.replace("CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation",
+                                "CHANNELS 3 Zrotation Yrotation Xrotation")
+          + "0 0 0 0 0 0\n0 0 0 10 0 0\n0 0 0 20 0 0\n", ACCEPTED)
     # A fin: three triangles share the edge (0,1). Inspect reports it; merge and print reject it.
     fin_v = TET_V + [(0.5, -1.0, 0.5)]
     write("nonmanifold_fin.off", off(fin_v, TET_F + [(0, 1, 4)]), ACCEPTED)
@@ -233,6 +244,12 @@ def main():
     # BVH: 9 channels, but the second frame has 7 values
     write("wrong_values_per_frame.bvh",
           BVH_HIERARCHY + "0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10\n0 0 0 0 0 0 20 0 0\n")
+
+    # BVH: a frame time of 0 and a negative one (no clock), and frame lines that all hold fewer
+    # values (6) than the CHANNELS declare (9)
+    write("frame_time_zero.bvh", BVH_HIERARCHY.replace("Frame Time: 0.0333333", "Frame Time: 0") + frames3)
+    write("frame_time_negative.bvh", BVH_HIERARCHY.replace("Frame Time: 0.0333333", "Frame Time: -0.0333333") + frames3)
+    write("too_few_values.bvh", BVH_HIERARCHY + "0 0 0 0 0 0\n0 0 0 0 0 0\n0 0 0 0 0 0\n")
 
     # Not models at all
     write("text_named.glb", "This is a plain text file, not a glTF binary.\n")
