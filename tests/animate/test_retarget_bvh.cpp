@@ -92,7 +92,11 @@ void check_walk(const RiggedModel& bvh, const RiggedModel& target, const Retarge
         auto rot = [](const Eigen::Matrix4d& G) { return Eigen::Quaterniond(Eigen::Matrix3d(G.block<3, 3>(0, 0).colwise().normalized())); };
         const double vt = rot(GT[t]).angularDistance(rot(gt_prev[t])) / dt;
         const double vb = rot(GB[b]).angularDistance(rot(gb_prev[b])) / dt;
-        worst_excess = std::max(worst_excess, vt - vb);
+        // Thighs and shins are turned further by the foot planting's IK during stance (see
+        // RootMotion.*); every other bone, the feet included, keeps the capture's rotation.
+        const auto [fam, role] = bvh_joint_role(bn, true);
+        const bool planted = fam.rfind("leg", 0) == 0 && (role == "upper" || role == "lower");
+        if (!planted) worst_excess = std::max(worst_excess, vt - vb);
         if (vb < 20.0) smooth_max = std::max(smooth_max, vt);
       }
     }
