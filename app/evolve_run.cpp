@@ -35,10 +35,19 @@ Error cancelled_error(const fs::path& where) { return internal_error(where.strin
 // Surface checks (animate/clip_surface_check.hpp) of the clips one generation wrote.
 struct SurfaceSummary {
   int clips = 0;          // clips checked (the suggestions' own, carried and automatic)
-  int dropped = 0;        // automatic clips over the limit, not written (the suggestion keeps what it has)
-  int over_limit = 0;     // written clips over the limit (a source's own clip)
+  int dropped = 0;        // clips over the limit, not written (automatic, carried or source clips)
+  int over_limit = 0;     // written clips over the limit (none: they are dropped)
   double max_stretch = 1.0;
   std::string worst;      // "NAME.glb: CLIP at T s (JOINT)"
+  double dropped_max = 0; // the worst clip dropped, the same way
+  std::string dropped_worst;
+  void note_dropped(const std::string& file, const SurfaceCheck& c) {
+    if (c.max_stretch <= dropped_max) return;
+    dropped_max = c.max_stretch;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " at %.2f s (%.1fx)", c.stretch_time, c.max_stretch);
+    dropped_worst = file + ": " + c.clip + buf + " (" + c.stretch_joint + ")";
+  }
   void add(const std::string& file, const SurfaceCheck& c, const SurfaceCheckOptions& o) {
     ++clips;
     if (!c.passed(o)) ++over_limit;
@@ -50,8 +59,8 @@ struct SurfaceSummary {
     }
   }
   nlohmann::json to_json(const SurfaceCheckOptions& o) const {
-    return {{"clips", clips}, {"max_stretch", max_stretch}, {"worst", worst}, {"over_limit", over_limit},
-            {"dropped", dropped}, {"limit", o.max_stretch}};
+    return {{"clips", clips},     {"max_stretch", max_stretch}, {"worst", worst},           {"over_limit", over_limit},
+            {"dropped", dropped}, {"dropped_worst", dropped_worst}, {"limit", o.max_stretch}};
   }
 };
 
@@ -68,15 +77,28 @@ Status write_suggestion_glb(const RiggedModel& m, const fs::path& file, SurfaceS
     if (auto c = automatic_clip(m)) {
       const SurfaceCheck check = clip_surface_check(m, c->clip, so);
       if (check.passed(so)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
-      else ++surface.dropped;
+      else ++surface.dropped, surface.note_dropped(file.filename().string(), check);
     }
+  // Clips carried from the sources (main's, the parts' source clips) that tear this body are
+  // not written either: a part's own fall or swim replayed on a new body can pull it apart.
   const std::string name = file.filename().string();
-  for (const Clip& c : animated.clips) surface.add(name, clip_surface_check(animated, c, so), so);
-  for (const SourceClip& c : animated.source_clips) {
+  std::vector<Clip> clips;
+  for (Clip& c : animated.clips) {
+    const SurfaceCheck check = clip_surface_check(animated, c, so);
+    if (!check.passed(so)) { ++surface.dropped, surface.note_dropped(name, check); continue; }
+    surface.add(name, check, so);
+    clips.push_back(std::move(c));
+  }
+  std::vector<SourceClip> sources;
+  for (SourceClip& c : animated.source_clips) {
     SurfaceCheck check = clip_surface_check(animated, c.clip, so);
     check.clip = c.source + ":" + c.clip.name;
+    if (!check.passed(so)) { ++surface.dropped, surface.note_dropped(name, check); continue; }
     surface.add(name, check, so);
+    sources.push_back(std::move(c));
   }
+  animated.clips = std::move(clips);
+  animated.source_clips = std::move(sources);
   return io::save_model(animated, file);
 }
 

@@ -26,6 +26,11 @@ namespace fs = std::filesystem;
 namespace {
 
 
+// The synthetic creatures' capsule skins are rigid (synthetic_rigs.hpp: each capsule on one joint)
+// and tear at every bend by construction (25x on a walk's first frame): the CLI tests that use them
+// for export and validation lift the surface check's limit.
+const char* const kRigidSkin = "1000";
+
 fs::path skinned_creature(const ScratchDir& dir, test::CreatureSpec spec, const std::string& name) {
   RiggedModel m = test::creature(spec);
   test::add_capsule_skin(m);
@@ -47,7 +52,9 @@ TEST(AnimateCli, DefaultGivesALeggedCreatureAWalkThatValidatesAndPlaysInThree) {
   spec.leg_pairs = 3;
   spec.wings = true;
   const fs::path in = skinned_creature(dir, spec, "hexapod.glb"), out = dir / "walk.glb";
-  const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--out", out.string(), "--json"});
+  // The capsule skin is rigid (each capsule on one joint), so it tears at every bend by
+  // construction: the surface check's limit is lifted for these fixtures (kRigidSkin).
+  const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--out", out.string(), "--json", "--max-stretch", kRigidSkin});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["mode"], "walk");
@@ -78,7 +85,7 @@ TEST(AnimateCli, GaitTrotFlapAndBvh) {
        {std::vector<std::string>{"--gait", "trot"}, std::vector<std::string>{"--flap"},
         std::vector<std::string>{"--bvh", (fs::path(CHIMERA_DATA_DIR) / "mocap_cmu_131" / "131_01.bvh").string()}}) {
     const fs::path out = dir / "out.glb";
-    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string()};
+    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string(), "--max-stretch", kRigidSkin};
     argv.insert(argv.end(), flags.begin(), flags.end());
     argv.insert(argv.end(), {"--out", out.string(), "--json"});
     const RunResult r = run(argv);
@@ -184,7 +191,9 @@ TEST(AnimateCli, BadInputIsOneLineAndWritesNothing) {
 TEST(PosesCli, WritesGlbObjAndJsonPerSample) {
   ScratchDir dir;
   const fs::path in = skinned_creature(dir, {}, "quad.glb"), walk = dir / "walk.glb";
-  ASSERT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", walk.string()}).exit_code, 0);
+  ASSERT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", walk.string(), "--max-stretch", kRigidSkin})
+                .exit_code,
+            0);
   const fs::path out = dir / "poses";
   const RunResult r = run({CHIMERA_EXE, "poses", walk.string(), "--clip", "walk", "--samples", "4", "--out", out.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -117,7 +117,8 @@ std::vector<TestLeg> legs_of(const Skeleton& s, int hips) {
 }
 
 struct Motion {
-  double stretch = 0;        // surface check
+  double stretch = 0;        // surface check, every weight
+  double stretch4 = 0;       // surface check, 4 influences per vertex (as written)
   double hips_travel = 0;    // horizontal, first to last frame
   double worst_foot_lag = 0; // largest (hips travel - foot travel) / reach
   double worst_reach = 0;    // largest foot-to-hips distance / reach
@@ -128,8 +129,18 @@ struct Motion {
 Motion check_body_whole(const RiggedModel& target, const RetargetResult& r, const std::string& who) {
   Motion m;
   const Skeleton& s = target.skeleton;
-  const SurfaceCheck sc = clip_surface_check(target, r.clip);
+  // The motion's own effect, with every weight the ingest gave; and the skin as a glb stores it
+  // (4 influences per vertex), which `chimera animate` checks. The man's and the centaur's
+  // bone-heat weights cut to 4 leave neighbours on different joints and tear 10-19x wherever the
+  // arms move (docs/ANIMATE.md); the root path used to tear 122x: held under 20x.
+  SurfaceCheckOptions every_weight;
+  every_weight.max_influences = 0;
+  const SurfaceCheck sc = clip_surface_check(target, r.clip, every_weight);
+  const SurfaceCheck sc4 = clip_surface_check(target, r.clip);
   m.stretch = sc.max_stretch;
+  m.stretch4 = sc4.max_stretch;
+  EXPECT_LT(sc4.max_stretch, 20.0) << who << ": stretch with 4 influences " << sc4.max_stretch << " at " << sc4.stretch_time
+                                   << " s (" << sc4.stretch_joint << ")";
   // CesiumMan with 131_01 bends its left elbow (Skeleton_arm_joint_L__4_) further than its artist's
   // walk does (6.1x at the same joint) and reaches 9.0x at 3.09 s, travelling or not: its skin
   // weights, not the root path (which made it tens of times). Recorded, not hidden: under 9.5x.
@@ -201,9 +212,9 @@ TEST(RootMotion, BundledAndTravellingCapturesKeepTheBodyWhole) {
       // The added travel moves the whole body: it changes no pose, so no stretch.
       if (name.find("travel") != std::string::npos) EXPECT_NEAR(m.stretch, plain_stretch, 0.02 * plain_stretch) << who;
       else plain_stretch = m.stretch;
-      std::printf("[%s] stretch %.2fx, hips travel %.3f, foot-hips distance up to %.2f of the leg's reach, "
+      std::printf("[%s] stretch %.2fx (4 influences: %.2fx), hips travel %.3f, foot-hips distance up to %.2f of the leg's reach, "
                   "feet lag the hips by up to %.2f reaches, slip %.3f -> %.3f leg lengths over %d stances\n",
-                  who.c_str(), m.stretch, m.hips_travel, m.worst_reach, m.worst_foot_lag, r->foot_slip.before_legs,
+                  who.c_str(), m.stretch, m.stretch4, m.hips_travel, m.worst_reach, m.worst_foot_lag, r->foot_slip.before_legs,
                   r->foot_slip.after_legs, r->foot_slip.stances);
       if (name.find("travel") != std::string::npos && !is_centaur) {
         // Two capture body lengths scaled to the character: well over one of its own heights.

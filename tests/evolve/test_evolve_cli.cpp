@@ -80,9 +80,10 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
                 g["implausible"].get<int>());
     // Every clip written passed the surface check (issue 24); the numbers are in the summary.
     const json& sc = g["surface_check"];
-    std::printf("  surface check: %d clips, largest stretch %.2fx (%s), %d over the limit, %d automatic clips dropped\n",
+    std::printf("  surface check: %d clips written, largest stretch %.2fx (%s), %d over the limit; %d clips dropped, the "
+                "worst %s\n",
                 sc["clips"].get<int>(), sc["max_stretch"].get<double>(), sc["worst"].get<std::string>().c_str(),
-                sc["over_limit"].get<int>(), sc["dropped"].get<int>());
+                sc["over_limit"].get<int>(), sc["dropped"].get<int>(), sc["dropped_worst"].get<std::string>().c_str());
     EXPECT_GE(sc["clips"].get<int>(), 12);
     EXPECT_EQ(sc["over_limit"], 0) << sc.dump();
     EXPECT_LT(sc["max_stretch"].get<double>(), sc["limit"].get<double>()) << sc.dump();

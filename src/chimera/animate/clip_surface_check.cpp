@@ -61,6 +61,9 @@ SurfaceCheck clip_surface_check(const RiggedModel& m, const Clip& clip, const Su
   const Mesh& mesh = m.mesh;
   if (!m.rigged() || mesh.num_faces() == 0 || m.weights.rows() != mesh.num_vertices()) return out;
   const Skeleton& s = m.skeleton;
+  const SkinWeights W = o.max_influences > 0 && max_influences(m.weights) > o.max_influences
+                            ? make_weights(mesh.num_vertices(), s.size(), top_influences(m.weights, o.max_influences))
+                            : m.weights;
 
   // Edges once, with their rest lengths.
   const double extent = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).maxCoeff();
@@ -79,7 +82,7 @@ SurfaceCheck clip_surface_check(const RiggedModel& m, const Clip& clip, const Su
       }
   }
   // Influences (the four largest, at least 1% each but always the largest) and rest distances.
-  std::vector<std::vector<Influence>> inf = top_influences(m.weights, 4);
+  std::vector<std::vector<Influence>> inf = top_influences(W, 4);
   for (auto& l : inf)
     if (l.size() > 1) l.erase(std::remove_if(l.begin() + 1, l.end(), [](const Influence& i) { return i.weight < 0.01; }), l.end());
   const std::vector<Bone> bones = bind_bones(s);
@@ -96,7 +99,7 @@ SurfaceCheck clip_surface_check(const RiggedModel& m, const Clip& clip, const Su
   for (int i = 0; i < n; ++i) {
     const double t = n == 1 ? 0.0 : D * i / (n - 1);
     const std::vector<Eigen::Matrix4d> S = skinning_matrices(s, sample_clip(s, clip, t));
-    const MatrixX3d P = linear_blend_skinning(mesh.V, m.weights, S);
+    const MatrixX3d P = linear_blend_skinning(mesh.V, W, S);
     for (size_t e = 0; e < edges.size(); ++e) {
       const double r = (P.row(edges[e].first) - P.row(edges[e].second)).norm() / rest_len[e];
       if (r > out.max_stretch) out.max_stretch = r, out.stretch_time = t, worst_edge = static_cast<int>(e);
@@ -111,7 +114,7 @@ SurfaceCheck clip_surface_check(const RiggedModel& m, const Clip& clip, const Su
     // The joint weighting the edge most (summed over its two vertices).
     std::map<int, double> w;
     for (int v : {edges[worst_edge].first, edges[worst_edge].second})
-      for (SkinWeights::InnerIterator it(m.weights, v); it; ++it) w[static_cast<int>(it.col())] += it.value();
+      for (SkinWeights::InnerIterator it(W, v); it; ++it) w[static_cast<int>(it.col())] += it.value();
     auto best = std::max_element(w.begin(), w.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
     if (best != w.end()) out.stretch_joint = s.joints[best->first].name;
   }

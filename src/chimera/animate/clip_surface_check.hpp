@@ -27,6 +27,10 @@ struct SurfaceCheckOptions {
   // Rest edges shorter than this fraction of the mesh's largest extent are not measured (welded
   // seams and degenerate triangles would divide by ~0).
   double min_edge = 1e-6;
+  // The skin as a glb stores it (io::SaveOptions::max_influences, 4): each vertex's largest weights,
+  // renormalized, as the writer keeps them; where bone heat spreads a vertex over more joints the
+  // cut is what viewers play, and what tears. 0 measures every weight.
+  int max_influences = 4;
 };
 
 struct SurfaceCheck {
