@@ -68,19 +68,16 @@ struct SurfaceSummary {
 // A suggestion with parts from other sources, or without a clip of its own (its main body came
 // from an unrigged mesh), gets the automatic clip first (animate/automatic_clip.hpp: its sources'
 // clips carried over, else a walk, flap or sway), so that every suggestion opens animated with
-// all its parts moving; one that cannot move keeps what it has. Every clip written is surface
-// checked; an automatic clip that stretches the surface past the limit is not written.
+// all its parts moving; one that cannot move keeps what it has. Every clip is surface checked
+// (animate/clip_surface_check.hpp); one that stretches the surface past the limit is not written.
 Status write_suggestion_glb(const RiggedModel& m, const fs::path& file, SurfaceSummary& surface) {
   const SurfaceCheckOptions so;
   RiggedModel animated = m;
   if (m.clips.empty() || !m.source_clips.empty())
-    if (auto c = automatic_clip(m)) {
-      const SurfaceCheck check = clip_surface_check(m, c->clip, so);
-      if (check.passed(so)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
-      else ++surface.dropped, surface.note_dropped(file.filename().string(), check);
-    }
-  // Clips carried from the sources (main's, the parts' source clips) that tear this body are
-  // not written either: a part's own fall or swim replayed on a new body can pull it apart.
+    if (auto c = automatic_clip(m)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+  // A clip that tears this body is not written, the automatic one or one carried from the sources
+  // (main's, the parts' source clips): a part's own fall or swim replayed on a new body can pull it
+  // apart.
   const std::string name = file.filename().string();
   std::vector<Clip> clips;
   for (Clip& c : animated.clips) {
