@@ -94,6 +94,17 @@ Status write_suggestion_glb(const RiggedModel& m, const fs::path& file, SurfaceS
     surface.add(name, check, so);
     sources.push_back(std::move(c));
   }
+  if (clips.empty() && !m.clips.empty()) {
+    // Every clip it had tore it: it still opens moving, with a procedural walk, flap or sway.
+    RiggedModel bare = animated;
+    bare.clips.clear();
+    bare.source_clips.clear();
+    if (auto c = automatic_clip(bare)) {
+      const SurfaceCheck check = clip_surface_check(bare, c->clip, so);
+      if (check.passed(so)) surface.add(name, check, so), clips.push_back(std::move(c->clip));
+      else ++surface.dropped, surface.note_dropped(name, check);
+    }
+  }
   animated.clips = std::move(clips);
   animated.source_clips = std::move(sources);
   return io::save_model(animated, file);

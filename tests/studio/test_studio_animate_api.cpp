@@ -29,7 +29,9 @@ namespace {
 
 const fs::path kData = CHIMERA_DATA_DIR;
 const fs::path kWeb = fs::path(CHIMERA_TEST_DIR) / ".." / "web";
-const std::string kBvh = "mocap_cmu_131/131_01.bvh";
+// 131_03: CesiumMan with 131_01 bends his left elbow to 9.0x edge stretch, over the surface check's
+// limit (animate refuses it, docs/ANIMATE.md); 131_03 stays at 6.7x.
+const std::string kBvh = "mocap_cmu_131/131_03.bvh";
 
 class StudioAnimateApi : public ::testing::Test {
  protected:
@@ -223,11 +225,11 @@ TEST_F(StudioAnimateApi, BvhRetargetOnCesiumManFromBundledAndUploaded) {
   const json& res = job["result"];
   EXPECT_EQ(res["mode"], "bvh");
   EXPECT_EQ(res["bvh"], kBvh);
-  EXPECT_EQ(res["clip"], "131_01");
+  EXPECT_EQ(res["clip"], "131_03");
   EXPECT_GE(res["mapped_joints"].get<int>(), 10);
   auto m = fetch_model(res["glb"], repo() / "studio" / "animation" / id / "CesiumMan.glb");
   ASSERT_TRUE(m) << m.error().what();
-  EXPECT_EQ(m->clips.front().name, "131_01");
+  EXPECT_EQ(m->clips.front().name, "131_03");
   EXPECT_EQ(static_cast<int>(m->clips.front().channels.size()), res["channels"].get<int>());
   EXPECT_NEAR(m->clips.front().duration(), res["duration_s"].get<double>(), 1e-3);
 
