@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "chimera/animate/automatic_clip.hpp"
+#include "chimera/animate/clip_surface_check.hpp"
 #include "chimera/core/file.hpp"
 #include "chimera/evolve/evolve_set.hpp"
 #include "chimera/evolve/render_thumbnail.hpp"
@@ -31,15 +32,81 @@ using nlohmann::json;
 bool is_cancelled(const EvolveHooks& h) { return h.cancelled && h.cancelled(); }
 Error cancelled_error(const fs::path& where) { return internal_error(where.string(), "cancelled"); }
 
+// Surface checks (animate/clip_surface_check.hpp) of the clips one generation wrote.
+struct SurfaceSummary {
+  int clips = 0;          // clips checked (the suggestions' own, carried and automatic)
+  int dropped = 0;        // clips over the limit, not written (automatic, carried or source clips)
+  int over_limit = 0;     // written clips over the limit (none: they are dropped)
+  double max_stretch = 1.0;
+  std::string worst;      // "NAME.glb: CLIP at T s (JOINT)"
+  double dropped_max = 0; // the worst clip dropped, the same way
+  std::string dropped_worst;
+  void note_dropped(const std::string& file, const SurfaceCheck& c) {
+    if (c.max_stretch <= dropped_max) return;
+    dropped_max = c.max_stretch;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " at %.2f s (%.1fx)", c.stretch_time, c.max_stretch);
+    dropped_worst = file + ": " + c.clip + buf + " (" + c.stretch_joint + ")";
+  }
+  void add(const std::string& file, const SurfaceCheck& c, const SurfaceCheckOptions& o) {
+    ++clips;
+    if (!c.passed(o)) ++over_limit;
+    if (c.max_stretch > max_stretch) {
+      max_stretch = c.max_stretch;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " at %.2f s", c.stretch_time);
+      worst = file + ": " + c.clip + buf + " (" + c.stretch_joint + ")";
+    }
+  }
+  nlohmann::json to_json(const SurfaceCheckOptions& o) const {
+    return {{"clips", clips},     {"max_stretch", max_stretch}, {"worst", worst},           {"over_limit", over_limit},
+            {"dropped", dropped}, {"dropped_worst", dropped_worst}, {"limit", o.max_stretch}};
+  }
+};
+
 // The one place suggestions become files (the animate stage will add clips here).
 // A suggestion with parts from other sources, or without a clip of its own (its main body came
 // from an unrigged mesh), gets the automatic clip first (animate/automatic_clip.hpp: its sources'
 // clips carried over, else a walk, flap or sway), so that every suggestion opens animated with
-// all its parts moving; one that cannot move keeps what it has.
-Status write_suggestion_glb(const RiggedModel& m, const fs::path& file) {
-  if (!m.clips.empty() && m.source_clips.empty()) return io::save_model(m, file);
+// all its parts moving; one that cannot move keeps what it has. Every clip is surface checked
+// (animate/clip_surface_check.hpp); one that stretches the surface past the limit is not written.
+Status write_suggestion_glb(const RiggedModel& m, const fs::path& file, SurfaceSummary& surface) {
+  const SurfaceCheckOptions so;
   RiggedModel animated = m;
-  if (auto c = automatic_clip(m)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+  if (m.clips.empty() || !m.source_clips.empty())
+    if (auto c = automatic_clip(m)) animated.clips.insert(animated.clips.begin(), std::move(c->clip));
+  // A clip that tears this body is not written, the automatic one or one carried from the sources
+  // (main's, the parts' source clips): a part's own fall or swim replayed on a new body can pull it
+  // apart.
+  const std::string name = file.filename().string();
+  std::vector<Clip> clips;
+  for (Clip& c : animated.clips) {
+    const SurfaceCheck check = clip_surface_check(animated, c, so);
+    if (!check.passed(so)) { ++surface.dropped, surface.note_dropped(name, check); continue; }
+    surface.add(name, check, so);
+    clips.push_back(std::move(c));
+  }
+  std::vector<SourceClip> sources;
+  for (SourceClip& c : animated.source_clips) {
+    SurfaceCheck check = clip_surface_check(animated, c.clip, so);
+    check.clip = c.source + ":" + c.clip.name;
+    if (!check.passed(so)) { ++surface.dropped, surface.note_dropped(name, check); continue; }
+    surface.add(name, check, so);
+    sources.push_back(std::move(c));
+  }
+  if (clips.empty() && !m.clips.empty()) {
+    // Every clip it had tore it: it still opens moving, with a procedural walk, flap or sway.
+    RiggedModel bare = animated;
+    bare.clips.clear();
+    bare.source_clips.clear();
+    if (auto c = automatic_clip(bare)) {
+      const SurfaceCheck check = clip_surface_check(bare, c->clip, so);
+      if (check.passed(so)) surface.add(name, check, so), clips.push_back(std::move(c->clip));
+      else ++surface.dropped, surface.note_dropped(name, check);
+    }
+  }
+  animated.clips = std::move(clips);
+  animated.source_clips = std::move(sources);
   return io::save_model(animated, file);
 }
 
@@ -246,6 +313,7 @@ Status write_text(const fs::path& file, const std::string& text) {
 
 struct GenerationFiles {
   double render_seconds = 0, write_seconds = 0;
+  SurfaceSummary surface;
 };
 
 // Writes gen_N/ into dir (which the caller renames into place).
@@ -256,7 +324,7 @@ Result<GenerationFiles> write_generation(const fs::path& dir, int generation, co
   for (const Individual& x : s) {
     if (is_cancelled(hooks)) return cancelled_error(dir);
     auto t0 = std::chrono::steady_clock::now();
-    if (Status st = write_suggestion_glb(x.model, dir / (x.name + ".glb")); !st) return st.error();
+    if (Status st = write_suggestion_glb(x.model, dir / (x.name + ".glb"), t.surface); !st) return st.error();
     auto t1 = std::chrono::steady_clock::now();
     auto png = render_thumbnail(x.model);
     if (!png) return png.error();
@@ -352,6 +420,7 @@ Status evolve_into(const fs::path& run_dir, EvolveRunState& st, std::map<int, In
                                {"tools", tj},
                                {"merge_seconds", r->merge_seconds},
                                {"render_seconds", files->render_seconds},
+                               {"surface_check", files->surface.to_json(SurfaceCheckOptions{})},
                                {"stopped", stop}});
     if (hooks.generation_done) hooks.generation_done(sum.generations.back());
   }

@@ -5,11 +5,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+#include <sstream>
+
 #include "../cli/process.hpp"
 #include "../shared/external_tool.hpp"
 #include "../shared/node_checkers.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
+#include "../shared/ingested.hpp"
 #include "synthetic_rigs.hpp"
 
 using namespace chimera;
@@ -22,6 +26,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+
+// The synthetic creatures' capsule skins are rigid (synthetic_rigs.hpp: each capsule on one joint)
+// and tear at every bend by construction (25x on a walk's first frame): the CLI tests that use them
+// for export and validation lift the surface check's limit.
+const char* const kRigidSkin = "1000";
 
 fs::path skinned_creature(const ScratchDir& dir, test::CreatureSpec spec, const std::string& name) {
   RiggedModel m = test::creature(spec);
@@ -44,7 +53,9 @@ TEST(AnimateCli, DefaultGivesALeggedCreatureAWalkThatValidatesAndPlaysInThree) {
   spec.leg_pairs = 3;
   spec.wings = true;
   const fs::path in = skinned_creature(dir, spec, "hexapod.glb"), out = dir / "walk.glb";
-  const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--out", out.string(), "--json"});
+  // The capsule skin is rigid (each capsule on one joint), so it tears at every bend by
+  // construction: the surface check's limit is lifted for these fixtures (kRigidSkin).
+  const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--out", out.string(), "--json", "--max-stretch", kRigidSkin});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["mode"], "walk");
@@ -75,7 +86,7 @@ TEST(AnimateCli, GaitTrotFlapAndBvh) {
        {std::vector<std::string>{"--gait", "trot"}, std::vector<std::string>{"--flap"},
         std::vector<std::string>{"--bvh", (fs::path(CHIMERA_DATA_DIR) / "mocap_cmu_131" / "131_01.bvh").string()}}) {
     const fs::path out = dir / "out.glb";
-    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string()};
+    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string(), "--max-stretch", kRigidSkin};
     argv.insert(argv.end(), flags.begin(), flags.end());
     argv.insert(argv.end(), {"--out", out.string(), "--json"});
     const RunResult r = run(argv);
@@ -84,6 +95,79 @@ TEST(AnimateCli, GaitTrotFlapAndBvh) {
     EXPECT_GT(j["channels"].get<int>(), 0) << flags[0];
     if (flags[0] == "--bvh") EXPECT_EQ(j["upper_body"], true);
     fs::remove(out);
+  }
+}
+
+// The README's example (man, ingested, with 131_01) and CesiumMan with 131_03: the body stays
+// whole (surface check under 8x at every instant, reported), the capture's root drives the hips,
+// stance feet slip at most 5% of the leg; a tighter --max-stretch is an error naming clip, time
+// and joint, and writes nothing.
+TEST(AnimateCli, BvhOntoManAndCesiumManKeepsTheSurfaceWhole) {
+  ScratchDir dir;
+  const fs::path mocap = fs::path(CHIMERA_DATA_DIR) / "mocap_cmu_131";
+  for (const auto& [file, capture] : {std::pair<std::string, std::string>{"man/man.off", "131_01"},
+                                      std::pair<std::string, std::string>{"cesium_man/CesiumMan.glb", "131_03"}}) {
+    const Result<RiggedModel>& m = test::ingested(file);
+    ASSERT_TRUE(m.ok()) << m.error().what();
+    const fs::path in = dir / (fs::path(file).stem().string() + ".glb"), out = dir / "out.glb";
+    ASSERT_TRUE(io::save_model(m.value(), in).ok());
+    const std::string bvh = (mocap / (capture + ".bvh")).string();
+    // The man as the repository stores him (4 influences per vertex in the glb: where the bone-heat
+    // weights are cut to 4, neighbours keep different joints) stretches a 1.3 mm edge at his right
+    // shoulder ~10x when the performer raises the right arm at 2.2-2.4 s, over the default limit;
+    // in memory, with all his weights, the same clip stays at 4.1x (RootMotion.*). Refused with
+    // the one line; a looser --max-stretch writes it.
+    std::vector<std::string> limit;
+    if (capture == "131_01") {
+      const RunResult refused = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string()});
+      expect_one_line_error(refused, "clip '131_01' stretches an edge");
+      EXPECT_FALSE(fs::exists(out));
+      limit = {"--max-stretch", "12"};
+    }
+    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string(), "--json"};
+    argv.insert(argv.end(), limit.begin(), limit.end());
+    const RunResult r = run(argv);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    const json j = json::parse(r.out);
+    const json& sc = j["surface_check"];
+    std::printf("[%s <- %s] surface check: stretch %.2fx at %.2f s (%s), bone distance %.3f of the height; root %s; "
+                "foot slip %s\n",
+                file.c_str(), capture.c_str(), sc["max_stretch"].get<double>(), sc["stretch_time_s"].get<double>(),
+                sc["stretch_joint"].get<std::string>().c_str(), sc["bone_distance_height"].get<double>(),
+                j["root_joint"].get<std::string>().c_str(), j.value("foot_slip", json::object()).dump().c_str());
+    EXPECT_LT(sc["max_stretch"].get<double>(), capture == "131_01" ? 12.0 : 8.0);
+    EXPECT_GE(sc["samples"].get<int>(), 24);
+    EXPECT_EQ(sc["clip"], capture);
+    if (capture == "131_01") {
+      ASSERT_TRUE(j.contains("foot_slip"));
+      EXPECT_LE(j["foot_slip"]["leg_lengths"].get<double>(), 0.05);
+    }
+    ASSERT_TRUE(fs::exists(out));
+    fs::remove(out);
+    // The same with a limit the clip exceeds: one line naming clip, time and joint; no file.
+    const RunResult bad = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--max-stretch", "1.01", "--out", out.string()});
+    expect_one_line_error(bad, "clip '" + capture + "' stretches an edge");
+    EXPECT_NE(bad.err.find(" s (joint "), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // A capture whose Frames: count is wrong loads with one warning line; the clip is written.
+  {
+    std::ifstream f(mocap / "131_01.bvh");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    std::string text = ss.str();
+    const size_t at = text.find("Frames: 994");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 11, "Frames: 1000");
+    const fs::path wrong = dir / "wrong_count.bvh", in = dir / "man.glb", out = dir / "counted.glb";
+    std::ofstream(wrong) << text;
+    const RunResult r =
+        run({CHIMERA_EXE, "animate", in.string(), "--bvh", wrong.string(), "--max-stretch", "12", "--out", out.string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_EQ(r.err_lines().size(), 1u) << r.err;
+    EXPECT_EQ(r.err_lines()[0].rfind("chimera: warning: " + wrong.string() + ": 'Frames: 1000' but 994", 0), 0u) << r.err;
+    EXPECT_TRUE(fs::exists(out));
   }
 }
 
@@ -108,7 +192,9 @@ TEST(AnimateCli, BadInputIsOneLineAndWritesNothing) {
 TEST(PosesCli, WritesGlbObjAndJsonPerSample) {
   ScratchDir dir;
   const fs::path in = skinned_creature(dir, {}, "quad.glb"), walk = dir / "walk.glb";
-  ASSERT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", walk.string()}).exit_code, 0);
+  ASSERT_EQ(run({CHIMERA_EXE, "animate", in.string(), "--gait", "walk", "--out", walk.string(), "--max-stretch", kRigidSkin})
+                .exit_code,
+            0);
   const fs::path out = dir / "poses";
   const RunResult r = run({CHIMERA_EXE, "poses", walk.string(), "--clip", "walk", "--samples", "4", "--out", out.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
