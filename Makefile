@@ -18,7 +18,9 @@ configure: $(BUILD)/build.ninja
 build: bootstrap configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: build
+# Builds chimera and the tests only (the target chimera_tests), not the benchmarks.
+test: bootstrap configure
+	cmake --build $(BUILD) -j $(JOBS) --target chimera_tests
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 demo: build

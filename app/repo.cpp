@@ -66,7 +66,8 @@ std::string free_entry_name(const repo::Repository& r, const std::string& base, 
     const std::string n = k == 1 ? base : base.substr(0, 60) + "-" + std::to_string(k);
     std::error_code ec;
     auto e = r.find(n);
-    if (e && !*e && !fs::exists(r.glb_path(n), ec) && std::find(taken.begin(), taken.end(), n) == taken.end()) {
+    if (!e) return n;  // the index cannot be read: the add that follows reports it
+    if (!*e && !fs::exists(r.glb_path(n), ec) && std::find(taken.begin(), taken.end(), n) == taken.end()) {
       taken.push_back(n);
       return n;
     }

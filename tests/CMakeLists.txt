@@ -12,6 +12,11 @@ if(CHIMERA_SANITIZE)
   set(CHIMERA_TEST_SLOWDOWN 4)
 endif()
 
+# `make test` builds this target (chimera and every test executable), not `all`: the benchmarks are
+# built by `make bench` alone, which keeps them out of CI's time.
+add_custom_target(chimera_tests)
+add_dependencies(chimera_tests chimera)
+
 file(GLOB STAGES LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(stage ${STAGES})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${stage})
@@ -26,6 +31,7 @@ foreach(stage ${STAGES})
         CHIMERA_EXE="$<TARGET_FILE:chimera>"
         CHIMERA_TEST_SLOWDOWN=${CHIMERA_TEST_SLOWDOWN})
       add_dependencies(${t} chimera)
+      add_dependencies(chimera_tests ${t})
       gtest_discover_tests(${t} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
         PROPERTIES TIMEOUT ${CHIMERA_TEST_TIMEOUT})
     endif()

@@ -9,6 +9,7 @@
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
 #include "chimera/merge/merge_part.hpp"
+#include "../cli/process.hpp"
 #include "../shared/ingested.hpp"
 
 using namespace chimera;
@@ -52,8 +53,8 @@ TEST(CarryClips, CesiumManHeadOntoFoxKeepsBothMotions) {
 
   // Round trip through glb: the source clips and provenance survive, and the clip count does not
   // grow (source clips are not mistaken for main's).
-  const fs::path dir = fs::temp_directory_path() / "chimera-animate-test";
-  fs::create_directories(dir);
+  const chimera::test::ScratchDir scratch;  // this test's own folder (mkdtemp), removed after
+  const fs::path dir = scratch.path();
   const fs::path file = dir / "fox_cesium_head.glb";
   ASSERT_TRUE(io::save_model(m, file).ok());
   auto back = io::load_model(file);

@@ -6,6 +6,7 @@
 
 #include "chimera/animate/retarget_bvh.hpp"
 #include "chimera/io/load.hpp"
+#include "../cli/process.hpp"
 #include "../shared/ingested.hpp"
 #include "synthetic_rigs.hpp"
 
@@ -172,8 +173,8 @@ TEST(RetargetBvh, CentaurGetsTheUpperBodyOnly) {
 TEST(RetargetBvh, RestPoseDifferenceIsAbsorbed) {
   // A BVH in T-pose onto a target with arms down: at a frame where the capture holds the T-pose
   // the target's upper arm must point sideways too (the rest-offset rotation at work).
-  const fs::path dir = fs::temp_directory_path() / "chimera-animate-test";
-  fs::create_directories(dir);
+  const chimera::test::ScratchDir scratch;  // this test's own folder (mkdtemp), removed after
+  const fs::path dir = scratch.path();
   const fs::path f = dir / "tpose.bvh";
   std::ofstream(f) << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
                       " JOINT LeftArm\n {\n  OFFSET 1 1 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n"
@@ -211,8 +212,8 @@ TEST(RetargetBvh, RotationOrderComesFromTheChannels) {
 }
 
 TEST(RetargetBvh, NoJointThatMapsIsBadInput) {
-  const fs::path dir = fs::temp_directory_path() / "chimera-animate-test";
-  fs::create_directories(dir);
+  const chimera::test::ScratchDir scratch;  // this test's own folder (mkdtemp), removed after
+  const fs::path dir = scratch.path();
   const fs::path f = dir / "alien.bvh";
   std::ofstream(f) << "HIERARCHY\nROOT Blob\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n"
                       " End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n10 0 0\n";

@@ -11,7 +11,10 @@
 
 #include "chimera/core/hash.hpp"
 #include "chimera/core/skeleton.hpp"
+#include "chimera/io/load.hpp"
+#include "chimera/io/save.hpp"
 #include "chimera/repo/entry_record.hpp"
+#include "chimera/repo/folder_state.hpp"
 #include "chimera/repo/repository.hpp"
 
 using namespace chimera;
@@ -344,4 +347,27 @@ TEST(Repository, RejectsUnsafeNames) {
 
 TEST(Hash, Sha256KnownVector) {
   EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST(Repository, OnlyTheRepositoryWritesAnEntryRecord) {
+  // A model loaded from an entry file keeps Metadata::entry in memory; written anywhere else (an
+  // animate or evolve output), it must not pass for that entry, or reindex would take it for one.
+  TempDir t;
+  fs::create_directories(t.parent / "out");
+  RiggedModel m = rigged_cube();
+  m.meta.entry = EntryProvenance{"cube", sha256_hex("a"), 1.0, "{}", "{}"};
+  ASSERT_TRUE(io::save_model(m, t.parent / "out" / "cube.glb").ok());
+  EXPECT_FALSE(repo::is_entry_file(t.parent / "out" / "cube.glb"));
+  auto back = io::load_model(t.parent / "out" / "cube.glb");
+  ASSERT_TRUE(back.ok()) << back.error().what();
+  EXPECT_FALSE(back->meta.entry.has_value());
+  io::SaveOptions so;
+  so.entry_record = true;
+  ASSERT_TRUE(io::save_model(m, t.parent / "out" / "cube.glb", so).ok());
+  EXPECT_TRUE(repo::is_entry_file(t.parent / "out" / "cube.glb"));
+  // And an entry's own file, read back through the repository, no longer carries it.
+  auto rp = std::move(repo::Repository::open(t.path, true).value());
+  ASSERT_TRUE(rp.add(rigged_cube(), record("cube", sha256_hex("a"))).ok());
+  EXPECT_TRUE(repo::is_entry_file(t.path / "cube.glb"));
+  EXPECT_FALSE(rp.load("cube")->meta.entry.has_value());
 }

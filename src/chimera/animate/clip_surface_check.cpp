@@ -9,17 +9,12 @@
 
 #include "chimera/core/skinning.hpp"
 #include "chimera/core/topology.hpp"
+#include "chimera/core/point_segment_distance.hpp"
 
 namespace chimera {
 
 namespace {
 
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double u = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (a + u * ab - p).norm();
-}
 
 // A joint's bone: segments from its bind position to each child's (a leaf: the point itself).
 struct Bone {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/core/convex_polygon.hpp"
+#include "chimera/core/point_segment_distance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,12 +15,6 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
 
 }  // namespace
 
@@ -52,7 +47,7 @@ double signed_distance_to_convex_polygon(const std::vector<Eigen::Vector2d>& pol
     const Eigen::Vector2d& a = poly[i];
     const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
     if (cross(a, b, p) < 0) inside = false;
-    dist = std::min(dist, segment_distance(p, a, b));
+    dist = std::min(dist, point_segment_distance(p, a, b));
   }
   return inside ? dist : -dist;
 }

@@ -7,17 +7,9 @@
 #include <unordered_map>
 
 #include "chimera/core/topology.hpp"
+#include "chimera/core/point_segment_distance.hpp"
 
 namespace chimera {
-
-namespace {
-double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-}  // namespace
 
 CrossSection cross_section(const MatrixX3d& V, const MatrixX3i& F, const Eigen::Vector3d& point,
                            const Eigen::Vector3d& normal) {
@@ -96,7 +88,7 @@ CrossSection cross_section(const MatrixX3d& V, const MatrixX3i& F, const Eigen::
     const double off = point.dot(n);
     out.centroid = cen.x() * u + cen.y() * v + off * n;
     double r = std::numeric_limits<double>::infinity();
-    for (size_t i = 0, j = q.size() - 1; i < q.size(); j = i++) r = std::min(r, segment_distance(cen, q[j], q[i]));
+    for (size_t i = 0, j = q.size() - 1; i < q.size(); j = i++) r = std::min(r, point_segment_distance(cen, q[j], q[i]));
     out.inradius = r;
   }
   return out;

@@ -26,7 +26,9 @@ Result<RiggedModel> read_off(const std::filesystem::path& path);
 Result<RiggedModel> read_bvh(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
 Result<RiggedModel> read_with_assimp(const std::filesystem::path& path);
 
-Status write_glb(const RiggedModel& m, const std::filesystem::path& path, int max_influences, bool binary);
+// entry_record: also store Metadata::entry (a repository writing its own entry file); else it is left out.
+Status write_glb(const RiggedModel& m, const std::filesystem::path& path, int max_influences, bool binary,
+                 bool entry_record = false);
 Status write_obj(const RiggedModel& m, const std::filesystem::path& path);
 Status write_stl(const RiggedModel& m, const std::filesystem::path& path);
 Status write_3mf(const RiggedModel& m, const std::filesystem::path& path);

@@ -122,7 +122,7 @@ Eigen::Quaterniond unit(const Eigen::Quaterniond& q) {
   return n > 0 ? Eigen::Quaterniond(q.coeffs() / n) : Eigen::Quaterniond::Identity();
 }
 
-tg::Model build(const RiggedModel& m, int max_influences) {
+tg::Model build(const RiggedModel& m, int max_influences, bool entry_record) {
   tg::Model g;
   BufferBuilder buf(g);
   const Mesh& mesh = m.mesh;
@@ -457,6 +457,7 @@ tg::Model build(const RiggedModel& m, int max_influences) {
 
   // Metadata; part faces follow the material grouping above.
   Metadata meta = m.meta;
+  if (!entry_record) meta.entry.reset();  // only a repository's own entry files carry it
   for (auto& p : meta.parts)
     for (int& f : p.faces)
       if (f >= 0 && f < nf) f = face_new[f];
@@ -474,11 +475,11 @@ tg::Model build(const RiggedModel& m, int max_influences) {
 
 }  // namespace
 
-Status write_glb(const RiggedModel& m, const fs::path& path, int max_influences, bool binary) {
+Status write_glb(const RiggedModel& m, const fs::path& path, int max_influences, bool binary, bool entry_record) {
   if (max_influences < 1 || max_influences > kMaxSlots)
     return bad_input(path.string(), "max influences must be between 1 and 8, not " + std::to_string(max_influences));
   if (auto e = validate_model(m); !e.empty()) return bad_input(path.string(), "cannot write an invalid model: " + e);
-  auto built = guard(path.string(), [&]() { return build(m, max_influences); });
+  auto built = guard(path.string(), [&]() { return build(m, max_influences, entry_record); });
   if (!built) return built.error();
   const tg::Model& g = built.value();
   return write_via_temporary(path, [&](const fs::path& tmp) -> Status {

@@ -43,7 +43,7 @@ Status save_model(const RiggedModel& model, const fs::path& path, const SaveOpti
     const Box box = bounding_box(m.mesh.V);
     transform_model(m, 1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -box.min.z()));
   }
-  if (ext == "glb" || ext == "gltf") return write_glb(m, path, opts.max_influences, ext == "glb");
+  if (ext == "glb" || ext == "gltf") return write_glb(m, path, opts.max_influences, ext == "glb", opts.entry_record);
   if (ext == "obj") return write_obj(m, path);
   if (ext == "stl") return write_stl(m, path);
   return write_3mf(m, path);

@@ -16,6 +16,9 @@ struct SaveOptions {
   // metres_per_unit from the metadata instead.
   double height_mm = 0.0;
   int max_influences = 4;  // glTF JOINTS_0/WEIGHTS_0; more go into JOINTS_1/WEIGHTS_1 up to 8
+  // glTF: store Metadata::entry, the record of a repository entry (repo::Repository::add sets it);
+  // every other file leaves it out, so nothing made from an entry passes for one.
+  bool entry_record = false;
 };
 
 // Picks the writer by extension: .glb, .gltf (embedded buffers), .obj, .stl (binary), .3mf.

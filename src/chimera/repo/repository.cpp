@@ -69,7 +69,6 @@ EntryRecord read_entry(sqlite3* db, const Stmt& s) {
 
 }  // namespace
 
-
 Repository::Repository(fs::path dir, std::unique_ptr<Db> db) : dir_(std::move(dir)), db_(std::move(db)) {}
 Repository::Repository(Repository&&) noexcept = default;
 Repository& Repository::operator=(Repository&&) noexcept = default;
@@ -266,7 +265,9 @@ Status Repository::add(const RiggedModel& model, const EntryRecord& record) {
     }
     const fs::path staged = dir_ / kStaging / glb.filename();
     fs::create_directories(staged.parent_path(), ec);
-    if (Status s = io::save_model(has_prov ? model : copy, staged); !s) return s;
+    io::SaveOptions so;
+    so.entry_record = true;
+    if (Status s = io::save_model(has_prov ? model : copy, staged, so); !s) return s;
     const std::string glb_hash = file_hash(staged);
     {
       WriteTransaction tx(db);

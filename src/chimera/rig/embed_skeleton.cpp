@@ -14,6 +14,7 @@
 #include "chimera/core/ray_triangle.hpp"
 #include "chimera/core/shortest_paths.hpp"
 #include "chimera/core/winding_number.hpp"
+#include "chimera/core/point_segment_distance.hpp"
 
 namespace chimera {
 
@@ -25,12 +26,6 @@ using Vec3 = Eigen::Vector3d;
 // ---------------------------------------------------------------------------------------------
 // Medial graph construction.
 
-double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
 
 // Walks from end node `e` to the first node of degree != 2 among the live nodes; returns the
 // branch nodes (end first, junction excluded) and its length, or an empty list for a path
@@ -833,7 +828,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
       rep.distance_to_surface = surface->distance(rep.position);
       double dm = kInf;
       for (int k = 0; k < cs.E.rows(); ++k)
-        dm = std::min(dm, segment_distance(rep.position, cs.P.row(cs.E(k, 0)).transpose(),
+        dm = std::min(dm, point_segment_distance(rep.position, cs.P.row(cs.E(k, 0)).transpose(),
                                            cs.P.row(cs.E(k, 1)).transpose()));
       if (cs.E.rows() == 0)
         for (int k = 0; k < cs.num_nodes(); ++k) dm = std::min(dm, (rep.position - cs.P.row(k).transpose()).norm());
