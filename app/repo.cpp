@@ -78,6 +78,7 @@ int run_init(const RepoArgs& a) {
   auto r = repo::Repository::init(a.repo, a.adopt);
   if (!r) return report(r.error());
   nlohmann::json indexed = nlohmann::json::array(), ingested = nlohmann::json::array();
+  size_t adopted = 0;
   if (a.adopt) {
     std::vector<fs::path> files;
     std::error_code ec;
@@ -100,6 +101,7 @@ int run_init(const RepoArgs& a) {
         ia.names.push_back(free_entry_name(*r, entry_name_from(f), taken));
       }
     }
+    adopted = ia.files.size();
     if (!ia.files.empty()) {
       nlohmann::json results;
       ia.collect = a.json ? &results : nullptr;
@@ -110,7 +112,8 @@ int run_init(const RepoArgs& a) {
   if (a.json)
     std::cout << nlohmann::json({{"repo", a.repo}, {"indexed", indexed}, {"ingested", ingested}}).dump(2) << "\n";
   else
-    std::printf("repository %s ready: %zu entry file(s) indexed\n", a.repo.c_str(), indexed.size());
+    std::printf("repository %s ready: %zu entry file(s) indexed, %zu other model file(s) ingested or found already in it (their files left as they are)\n",
+                a.repo.c_str(), indexed.size(), adopted);
   return kExitOk;
 }
 
