@@ -81,10 +81,10 @@ Status Repository::index_entry_file(const std::string& file_name) {
     if (!m) return m.error();
     EntryRecord rec = entry_record(*m, *m->meta.entry);
     if (rec.source_hash.empty()) rec.source_hash = "unknown:" + rec.name;  // never equal to a real hash
-    auto bytes = read_file_bytes(file);
-    if (!bytes) return bytes.error();
+    auto glb_hash = sha256_files({file});
+    if (!glb_hash) return glb_hash.error();
     detail::WriteTransaction tx(db_->handle);
-    insert_rows(rec, sha256_hex(std::string(bytes->begin(), bytes->end())));
+    insert_rows(rec, *glb_hash);
     tx.commit();
     return Status();
   });

@@ -87,10 +87,11 @@ namespace {
 
 constexpr const char* kStaging = ".chimera-staging";
 
+// SHA-256 of one file's bytes (core/hash's sha256_files of it alone); throws when unreadable.
 std::string file_hash(const fs::path& p) {
-  auto bytes = read_file_bytes(p);
-  if (!bytes) throw std::runtime_error(bytes.error().what());
-  return sha256_hex(std::string(bytes->begin(), bytes->end()));
+  auto h = sha256_files({p});
+  if (!h) throw std::runtime_error(h.error().what());
+  return *h;
 }
 
 // Removes what an interrupted write of this repository left, and nothing else: the staging
