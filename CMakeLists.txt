@@ -57,13 +57,43 @@ pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
 # One library, its sources grouped by pipeline stage: src/chimera/<stage>/*.cpp.
 file(GLOB_RECURSE CHIMERA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/chimera/*.cpp)
+# Every CGAL call is in a *_cgal.cpp unit (the guide: heavy template libraries in few translation
+# units). They are their own static library, chimera_cgal: about half of a cold build's CPU time is
+# these six files. A sanitized build may link the release build's copy instead of compiling them
+# again (CHIMERA_CGAL_LIBRARY, set by scripts/sanitize): CGAL's own code then runs uninstrumented,
+# every other unit of ours is sanitized (docs/HARDENING.md, "session 7: the cold .ci/run cut").
+set(CGAL_SOURCES ${CHIMERA_SOURCES})
+list(FILTER CGAL_SOURCES INCLUDE REGEX "_cgal\\.cpp$")
+list(FILTER CHIMERA_SOURCES EXCLUDE REGEX "_cgal\\.cpp$")
+set(CHIMERA_CGAL_LIBRARY "" CACHE FILEPATH
+    "A release build's libchimera_cgal.a to link instead of compiling src/chimera/*_cgal.cpp (scripts/sanitize)")
+if(CHIMERA_CGAL_LIBRARY)
+  add_library(chimera_cgal STATIC IMPORTED)
+  set_target_properties(chimera_cgal PROPERTIES IMPORTED_LOCATION ${CHIMERA_CGAL_LIBRARY})
+  set_property(TARGET chimera_cgal PROPERTY IMPORTED_LINK_INTERFACE_MULTIPLICITY 2)
+else()
+  add_library(chimera_cgal STATIC ${CGAL_SOURCES})
+  target_include_directories(chimera_cgal PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(chimera_cgal PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_link_libraries(chimera_cgal PRIVATE Eigen3::Eigen CGAL::CGAL CGAL::Eigen3_support)
+  set_property(TARGET chimera_cgal PROPERTY LINK_INTERFACE_MULTIPLICITY 2)
+  # Building the archive needs none of chimera_lib's objects (scripts/sanitize builds this alone).
+  set_property(TARGET chimera_cgal PROPERTY OPTIMIZE_DEPENDENCIES ON)
+endif()
 add_library(chimera_lib STATIC ${CHIMERA_SOURCES})
 set_target_properties(chimera_lib PROPERTIES OUTPUT_NAME chimera)
 target_include_directories(chimera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(chimera_lib PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(chimera_lib
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree PkgConfig::OSMESA PkgConfig::LIBPNG)
+  PRIVATE chimera_cgal CGAL::CGAL CGAL::Eigen3_support nlohmann_json::nlohmann_json assimp::assimp TBB::tbb PkgConfig::LIBZIP ZLIB::ZLIB SQLite::SQLite3 OpenSSL::Crypto embree PkgConfig::OSMESA PkgConfig::LIBPNG)
+# Two of the CGAL units call core functions (bounding_box, signed_volume, analyze_topology): the
+# two static libraries depend on each other, and the linker sees each twice.
+if(CHIMERA_CGAL_LIBRARY)
+  set_property(TARGET chimera_cgal PROPERTY INTERFACE_LINK_LIBRARIES chimera_lib CGAL::CGAL CGAL::Eigen3_support)
+else()
+  target_link_libraries(chimera_cgal PRIVATE chimera_lib)
+endif()
 
 # The command-line program.
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/app/server/*.cpp)

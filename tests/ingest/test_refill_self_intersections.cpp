@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -16,7 +17,6 @@ using namespace chimera;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Latitude-longitude unit sphere, outward: 2 poles (0 north, 1 south) plus rings x segments.
 void sphere(MatrixX3d& V, MatrixX3i& F, int rings = 24, int segments = 48) {
@@ -24,9 +24,9 @@ void sphere(MatrixX3d& V, MatrixX3i& F, int rings = 24, int segments = 48) {
   V.row(0) << 0, 0, 1;
   V.row(1) << 0, 0, -1;
   for (int i = 0; i < rings; ++i) {
-    const double th = kPi * (i + 1) / (rings + 1);
+    const double th = std::numbers::pi * (i + 1) / (rings + 1);
     for (int j = 0; j < segments; ++j) {
-      const double ph = 2 * kPi * j / segments;
+      const double ph = 2 * std::numbers::pi * j / segments;
       V.row(2 + i * segments + j) << std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th);
     }
   }

@@ -12,6 +12,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "../shared/data_path.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
 #include "chimera/core/topology.hpp"
@@ -24,7 +25,7 @@ using nlohmann::json;
 
 namespace {
 
-fs::path data(const std::string& rel) { return fs::path(CHIMERA_DATA_DIR) / rel; }
+using chimera_test::data;
 
 // A fresh directory per test, removed afterwards.
 class TempDir {

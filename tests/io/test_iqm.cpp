@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 
+#include "../shared/data_path.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
 #include "chimera/core/topology.hpp"
@@ -20,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path data(const std::string& rel) { return fs::path(CHIMERA_DATA_DIR) / rel; }
+using chimera_test::data;
 
 fs::path temp_dir(const std::string& name) {
   const fs::path dir = fs::path(testing::TempDir()) / "chimera_iqm" / name;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../shared/data_path.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/io/formats.hpp"
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path data(const std::string& rel) { return fs::path(CHIMERA_DATA_DIR) / rel; }
+using chimera_test::data;
 
 // Writes text to a fresh file in the test's temporary folder.
 fs::path write_temp(const std::string& name, const std::string& text) {

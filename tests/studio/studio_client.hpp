@@ -3,6 +3,7 @@
 // The JSON side of the studio API tests: a client for a running `chimera serve`, GET as JSON, and
 // waiting for a job to finish (header-only; shared by every tests/studio/*_api.cpp fixture).
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <thread>
 
@@ -14,6 +15,10 @@
 #endif
 
 namespace chimera::test {
+
+// The bundled data and the studio's web folder.
+inline const std::filesystem::path kData = CHIMERA_DATA_DIR;
+inline const std::filesystem::path kWeb = std::filesystem::path(CHIMERA_TEST_DIR) / ".." / "web";
 
 // How much slower this build runs than a release one (4 under the sanitizers): every time limit
 // below is multiplied by it.

@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kData = CHIMERA_DATA_DIR;
-const fs::path kWeb = fs::path(CHIMERA_TEST_DIR) / ".." / "web";
+using chimera::test::kData;
+using chimera::test::kWeb;
 // 131_03: CesiumMan with 131_01 bends his left elbow to 9.0x edge stretch, over the surface check's
 // limit (animate refuses it, docs/ANIMATE.md); 131_03 stays at 6.7x.
 const std::string kBvh = "mocap_cmu_131/131_03.bvh";

@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kData = CHIMERA_DATA_DIR;
-const fs::path kWeb = fs::path(CHIMERA_TEST_DIR) / ".." / "web";
+using chimera::test::kData;
+using chimera::test::kWeb;
 
 std::string read_all(const fs::path& p) { return chimera::test::read_text(p); }
 

@@ -18,7 +18,7 @@ using nlohmann::json;
 namespace {
 
 const fs::path kTests = CHIMERA_TEST_DIR;
-const fs::path kWeb = kTests / ".." / "web";
+const fs::path kWebDir = kTests / ".." / "web";
 
 
 std::string browser() {
@@ -30,7 +30,7 @@ std::string missing_tools() {
   if (!chimera::test::on_path("node")) return "node is not on PATH";
   if (::access(browser().c_str(), X_OK) != 0) return browser() + " is missing (scripts/bootstrap installs chromium)";
   for (const char* pkg : {"playwright-core", "three"})
-    if (!fs::exists(kWeb / "node_modules" / pkg / "package.json"))
+    if (!fs::exists(kWebDir / "node_modules" / pkg / "package.json"))
       return std::string("web/node_modules/") + pkg + " is missing (scripts/bootstrap runs npm ci in web/)";
   return "";
 }
@@ -42,7 +42,7 @@ TEST(StudioBrowser, RepositoryUploadPickCreatureClipSkeletonParts) {
   const std::vector<std::string> argv = {"node",  (kTests / "studio" / "e2e.mjs").string(),
                                          "--exe", CHIMERA_EXE,
                                          "--data", CHIMERA_DATA_DIR,
-                                         "--web", kWeb.string(),
+                                         "--web", kWebDir.string(),
                                          "--out", (kTests / "artifacts").string(),
                                          "--browser", browser(),
                                          "--slowdown", std::to_string(CHIMERA_TEST_SLOWDOWN)};

@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kData = CHIMERA_DATA_DIR;
-const fs::path kWeb = fs::path(CHIMERA_TEST_DIR) / ".." / "web";
+using chimera::test::kData;
+using chimera::test::kWeb;
 
 // Three pins around the tail's bone: no plane holds them with the bone, so a ball (the motion
 // alone makes the tail a hinge).

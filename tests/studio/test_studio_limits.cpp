@@ -31,8 +31,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kData = CHIMERA_DATA_DIR;
-const fs::path kWeb = fs::path(CHIMERA_TEST_DIR) / ".." / "web";
+using chimera::test::kData;
+using chimera::test::kWeb;
 const fs::path kBadApi = fs::path(CHIMERA_TEST_DIR) / "data" / "bad_api";
 const fs::path kSlow = kData / "snoutx10k" / "snoutx10k.iqm";  // its ingest runs for seconds
 const std::string kToken = "0123456789abcdef0123456789abcdef";

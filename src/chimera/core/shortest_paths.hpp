@@ -28,7 +28,10 @@ ShortestPaths shortest_paths(int n, const std::vector<int>& sources, Neighbours&
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
   for (int s : sources) out.distance[s] = 0.0, heap.emplace(0.0, s);
   while (!heap.empty()) {
-    const auto [d, i] = heap.top();
+    // Plain locals, not a structured binding: a lambda cannot capture a binding before C++20, and
+    // clang 14 (the sanitized build) refuses it.
+    const double d = heap.top().first;
+    const int i = heap.top().second;
     heap.pop();
     if (d > out.distance[i]) continue;
     neighbours(i, [&](int j, double length) {
