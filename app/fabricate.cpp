@@ -11,6 +11,7 @@
 #include "chimera/io/load.hpp"
 #include "cli.hpp"
 #include "fabricate_output.hpp"
+#include "trace_sink.hpp"
 
 namespace chimera::app {
 
@@ -40,8 +41,9 @@ int run_fabricate(const FabricateArgs& a) {
     if (!pins) return report(pins.error());
     o.pins = std::move(*pins);
   }
+  o.trace = stderr_trace_if("CHIMERA_DEBUG_FABRICATE");
   auto poses = choose_poses(m, a.input, a.clip, a.poses_file, a.pose_count,
-                            a.key_poses == "even" ? KeyPoseChoice::Even : KeyPoseChoice::Standing);
+                            a.key_poses == "even" ? KeyPoseChoice::Even : KeyPoseChoice::Standing, o.trace);
   if (!poses) return report(poses.error());
   const bool tty = isatty(fileno(stderr)) && !a.json;
   if (tty)

@@ -114,7 +114,8 @@ Result<Pins> read_pins(const std::string& path) {
 }
 
 Result<PoseSet> choose_poses(const RiggedModel& m, const std::string& input, const std::string& clip,
-                             const std::string& poses_file, int pose_count, KeyPoseChoice choice) {
+                             const std::string& poses_file, int pose_count, KeyPoseChoice choice,
+                             const Trace& trace) {
   if (!poses_file.empty()) return read_poses(poses_file, m.skeleton);
   const Clip* c = nullptr;
   if (!clip.empty()) {
@@ -125,7 +126,7 @@ Result<PoseSet> choose_poses(const RiggedModel& m, const std::string& input, con
   }
   if (!c) return bad_input(input, "the model has no clip; give poses with --poses FILE.json");
   if (pose_count < 1) return bad_input("", "--pose-count must be at least 1");
-  return clip_poses(m, *c, pose_count, choice);
+  return clip_poses(m, *c, pose_count, choice, trace);
 }
 
 json report_json(const FabricationResult& r, const FabricateOptions& o, const std::string& in) {

@@ -35,7 +35,7 @@ Result<Pins> read_pins(const std::string& path);
 // clip named `clip`, else of the first clip.
 Result<PoseSet> choose_poses(const RiggedModel& m, const std::string& input, const std::string& clip,
                              const std::string& poses_file, int pose_count,
-                             KeyPoseChoice choice = KeyPoseChoice::Standing);
+                             KeyPoseChoice choice = KeyPoseChoice::Standing, const Trace& trace = {});
 
 // report.json (mm, +Z up).
 nlohmann::json report_json(const FabricationResult& r, const FabricateOptions& o, const std::string& in);

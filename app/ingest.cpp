@@ -17,6 +17,7 @@
 #include "chimera/repo/repository.hpp"
 #include "cli.hpp"
 #include "ingest_record.hpp"
+#include "trace_sink.hpp"
 
 namespace chimera::app {
 
@@ -48,6 +49,7 @@ int run_ingest(const IngestArgs& a) {
   if (!a.name.empty() && !repo::Repository::valid_name(a.name))
     return report(Error{ErrorKind::BadInput, a.name, "invalid entry name (use letters, digits, '_', '-', '.'; at most 64)"});
   IngestOptions opts;
+  opts.geometry_frame.trace = stderr_trace_if("CHIMERA_FRAME_DEBUG");
   if (a.character_class != "auto") {
     auto c = parse_character_class(a.character_class);
     if (!c || *c == CharacterClass::Unknown)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <set>
 
+#include "../trace_sink.hpp"
+
 namespace chimera::studio {
 
 namespace fs = std::filesystem;
@@ -102,6 +104,7 @@ Result<FabricateRequest> parse_fabricate_request(const json& body, const RiggedM
 Result<json> run_fabricate_job(const JobContext& ctx, const RiggedModel& model, const FabricateRequest& rq,
                                const fs::path& glb, const fs::path& out_dir, const std::string& url_prefix) {
   FabricateOptions o = rq.options;
+  o.trace = app::stderr_trace_if("CHIMERA_DEBUG_FABRICATE");
   // The library's fractions cover the computation; writing the files takes the last few percent.
   o.progress = [&ctx](double fraction, const std::string& step) {
     ctx.check_cancel();  // throws: fabricate_model stops and returns an error

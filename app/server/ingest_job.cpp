@@ -5,6 +5,7 @@
 #include <map>
 
 #include "../ingest_record.hpp"
+#include "../trace_sink.hpp"
 #include "chimera/core/hash.hpp"
 #include "chimera/ingest/ingest_character.hpp"
 #include "chimera/io/load.hpp"
@@ -70,6 +71,7 @@ Result<json> ingest_upload(const JobContext& ctx, const fs::path& file, const st
   model->meta.source_file = filename;
   IngestOptions opts;
   opts.character_class = cls;
+  opts.geometry_frame.trace = app::stderr_trace_if("CHIMERA_FRAME_DEBUG");
   opts.progress = [&](const std::string& step) {
     ctx.check_cancel();
     ctx.progress(ingest_fraction(step), step);

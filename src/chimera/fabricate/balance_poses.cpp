@@ -251,7 +251,7 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
           const Eigen::Vector3d qk = apply(poses[k][grids[cand[c].grid].piece], cand[c].q);
           const double t = (Eigen::Vector2d(qk.x(), qk.z()) - res.poses[k].target).dot(g[k]);
           if (g[k].squaredNorm() > 1e-18 && t <= 0) in_all = false;
-          di += t;  // Eq. d_i
+          di += t;  // paper §5.2 Eq. 6: d_i = sum_k (v_i - c*_k) . (c0_k - c*_k)^perp-g
         }
         if (in_all) order.emplace_back(di, c);
       }

@@ -53,11 +53,13 @@ struct BalanceResult {
 };
 
 
-// pieces[0] is the torso, always carvable; others too when heavy (carve_min_fraction). Voxels of
-// each carvable piece at rest, deeper than min_wall, are carried rigidly by the piece's transform
-// into every pose; they are carved by the paper's heuristic until every pose reaches min_margin or
-// no candidate is left (then the best state seen is kept and `failing` names the poses). Each
-// piece's carved set is kept well-composed so that its voxel boundary is a closed 2-manifold.
+// paper §5.2 Eq. 5: argmin sum_k ||(c(S_k, I_k) - c*_k)^perp-g||^2, by the paper's carving
+// heuristic in the order of Eq. 6 (d_i). pieces[0] is the torso, always carvable; others too when
+// heavy (carve_min_fraction). Voxels of each carvable piece at rest, deeper than min_wall, are
+// carried rigidly by the piece's transform into every pose; they are carved until every pose
+// reaches min_margin or no candidate is left (then the best state seen is kept and `failing`
+// names the poses). Each piece's carved set is kept well-composed so that its voxel boundary is a
+// closed 2-manifold.
 Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
                                     const BalanceOptions& o = {});
 

@@ -125,9 +125,8 @@ Result<std::vector<Mesh>> cut_pieces(const Mesh& surface, const std::vector<int>
       if (failed_cut) *failed_cut = static_cast<int>(&c - cuts.data());
       return bad_input("", a.F.rows() == 0 ? "a cut left its part empty" : "a cut left the part it was cut from empty");
     }
-    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
-      std::fprintf(stderr, "cut %d from %d: child %ld rest %ld -> child %ld parent %ld\n", c.child, c.parent,
-                   (long)child->F.rows(), (long)rest->F.rows(), (long)a.F.rows(), (long)b.F.rows());
+    trace(o.trace, "cut %d from %d: child %ld rest %ld -> child %ld parent %ld", c.child, c.parent,
+          (long)child->F.rows(), (long)rest->F.rows(), (long)a.F.rows(), (long)b.F.rows());
     pieces[c.child] = std::move(a);
     pieces[c.parent] = std::move(b);
   }

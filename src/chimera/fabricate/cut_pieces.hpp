@@ -7,6 +7,7 @@
 
 #include "chimera/core/mesh.hpp"
 #include "chimera/core/status.hpp"
+#include "chimera/core/trace.hpp"
 
 namespace chimera {
 
@@ -25,6 +26,7 @@ struct CutPiecesOptions {
   double lateral_margin = 0.15;   // the cutter box is this fraction wider than the child's section
   double min_lateral = 1.0;       // ... and at least this much (model units)
   double sliver_volume = 0.5;     // components smaller than this are dropped (model units cubed)
+  Trace trace;                    // one line per cut (core/trace.hpp); empty: none
 };
 
 // Cuts the closed surface (V, F: #V by 3, #F by 3) into cuts.size() + 1 closed pieces. Each vertex

@@ -27,14 +27,13 @@
 
 namespace chimera {
 
-PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice) {
+PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice, const Trace& tr) {
   PoseSet ps;
   const double T = c.duration();
   std::vector<double> times;
   if (choice == KeyPoseChoice::Standing) {
     const auto sc = score_key_poses(m, c);
-    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
-      for (const auto& x : sc) std::fprintf(stderr, "key t=%.3f margin=%.4f tilt=%.1f rests=%d\n", x.time, x.margin, x.tilt_deg, int(x.rests));
+    for (const auto& x : sc) trace(tr, "key t=%.3f margin=%.4f tilt=%.1f rests=%d", x.time, x.margin, x.tilt_deg, int(x.rests));
     times = select_key_poses(sc, T, count);
   }
   // Evenly over the cycle without its last instant, which loops back to the first.
@@ -289,10 +288,10 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       site.point = best.found ? best.centroid : origin[j];
       r_secs[j] = best.inradius;
       auto wall_for = [&](double r) { return wall_at(site.point, r); };
-      if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
-        std::fprintf(stderr, "site %s label=%s crit=%d found=%d ratio=%.2f inr=%.2f R=%.2f wall(R)=%.2f pt=%.1f,%.1f,%.1f\n",
-                     skel.joints[j].name.c_str(), skel.joints[j].label.c_str(), int(facts[j].critical), int(best.found), top_ratio,
-                     best.inradius, R, wall_for(std::max(R, 0.1)), site.point.x(), site.point.y(), site.point.z());
+      if (o.trace)
+        trace(o.trace, "site %s label=%s crit=%d found=%d ratio=%.2f inr=%.2f R=%.2f wall(R)=%.2f pt=%.1f,%.1f,%.1f",
+              skel.joints[j].name.c_str(), skel.joints[j].label.c_str(), int(facts[j].critical), int(best.found), top_ratio,
+              best.inradius, R, wall_for(std::max(R, 0.1)), site.point.x(), site.point.y(), site.point.z());
       if (R < o.min_ball_radius_mm || !best.found) {
         // A part boundary whose joint has no room (a thigh merged into the flank) moves down to
         // the next joint of the part, as long as there is one.
@@ -401,7 +400,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       cuts.push_back(c);
     }
     int failed = -1;
-    pieces = cut_pieces(surface, owner, cuts, {}, &res.dropped_volume, &failed);
+    pieces = cut_pieces(surface, owner, cuts, {.trace = o.trace}, &res.dropped_volume, &failed);
     if (pieces || failed < 0 || attempt > J) break;
     const int j = res.pieces[cuts[failed].child].joint;
     decisions[j].keep = false;
@@ -451,8 +450,8 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
     if (!pieces) return pieces.error();
     lap("skeleton+cut");
     step_starts(0.45, "joints");
-    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
-      for (size_t i = 0; i < pieces->size(); ++i) std::fprintf(stderr, "piece %zu %s faces %ld\n", i, res.pieces[i].name.c_str(), (long)(*pieces)[i].F.rows());
+    for (size_t i = 0; i < pieces->size(); ++i)
+      trace(o.trace, "piece %zu %s faces %ld", i, res.pieces[i].name.c_str(), (long)(*pieces)[i].F.rows());
     for (int j : kept) {
       auto& fj = res.joints[j];
       if (auto st = joint_geometry((*pieces)[fj.parent_piece], (*pieces)[fj.piece], fj.site, o.joint); !st) {
@@ -545,22 +544,27 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       }
       if (!redo) res.balance = std::move(*first);
     }
-    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+    if (o.trace)
       for (size_t k = 0; k < res.piece_poses.size(); ++k)
         for (size_t i = 0; i < res.pieces.size(); ++i)
-          std::fprintf(stderr, "pose %zu piece %zu (%s)\n%s\n", k, i, res.pieces[i].name.c_str(),
-                       [&] { std::ostringstream ss; ss << res.piece_poses[k][i]; return ss.str(); }().c_str());
+          trace(o.trace, "pose %zu piece %zu (%s)\n%s", k, i, res.pieces[i].name.c_str(),
+                [&] { std::ostringstream ss; ss << res.piece_poses[k][i]; return ss.str(); }().c_str());
     if (res.balance.poses.empty()) {
       auto bal = balance_poses(*pieces, res.piece_poses, bo);
       if (!bal) return bal.error();
       res.balance = std::move(*bal);
     }
-    if (std::getenv("CHIMERA_DEBUG_FABRICATE"))
+    if (o.trace)
       for (const auto& pb : res.balance.poses) {
-        std::fprintf(stderr, "support (%zu):", pb.support.size());
-        for (const auto& q : pb.support) std::fprintf(stderr, " (%.1f %.1f)", q.x(), q.y());
-        std::fprintf(stderr, "\n com %.1f %.1f %.1f margin %.1f -> %.1f\n", pb.com_before.x(), pb.com_before.y(),
-                     pb.com_before.z(), pb.margin_before, pb.margin_after);
+        std::string support;
+        char q_text[48];
+        for (const auto& q : pb.support) {
+          std::snprintf(q_text, sizeof q_text, " (%.1f %.1f)", q.x(), q.y());
+          support += q_text;
+        }
+        trace(o.trace, "support (%zu):%s", pb.support.size(), support.c_str());
+        trace(o.trace, " com %.1f %.1f %.1f margin %.1f -> %.1f", pb.com_before.x(), pb.com_before.y(),
+              pb.com_before.z(), pb.margin_before, pb.margin_after);
       }
     lap("balance");
     step_starts(0.7, "carve");
@@ -589,11 +593,10 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
     for (size_t i = 0; i < res.pieces.size(); ++i) {
       std::string why;
       if (!is_valid_solid((*pieces)[i], &why)) {
-        if (std::getenv("CHIMERA_DEBUG_FABRICATE")) {
+        if (o.trace)
           for (const auto& c : split_components((*pieces)[i]))
-            std::fprintf(stderr, "component %ld faces volume %g valid %d\n", (long)c.F.rows(),
-                         mass_properties(c.V, c.F).volume, int(is_valid_solid(c)));
-        }
+            trace(o.trace, "component %ld faces volume %g valid %d", (long)c.F.rows(),
+                  mass_properties(c.V, c.F).volume, int(is_valid_solid(c)));
         return internal_error("", "piece " + res.pieces[i].name + " is not a valid solid: " + why);
       }
       res.pieces[i].mesh = std::move((*pieces)[i]);

@@ -12,6 +12,7 @@
 #include "chimera/core/mesh.hpp"
 #include "chimera/core/model.hpp"
 #include "chimera/core/status.hpp"
+#include "chimera/core/trace.hpp"
 #include "chimera/fabricate/balance_poses.hpp"
 #include "chimera/fabricate/estimate_joint_type.hpp"
 #include "chimera/fabricate/fit_joint_sphere.hpp"
@@ -40,6 +41,8 @@ struct FabricateOptions {
   // Pins (studio, --pins): per joint, the directions (unit, model rest frame) its part may leave
   // the main shape in; joint_from_pins turns them into the type and limits. --joint wins.
   std::map<std::string, std::vector<Eigen::Vector3d>> pins;
+  // Diagnostic lines (mechanism sites, pieces, piece poses, supports, cuts; core/trace.hpp).
+  Trace trace;
 };
 
 // Poses in the model's own units: `key` are balanced and written, `motion` (a denser sampling of
@@ -101,6 +104,7 @@ enum class KeyPoseChoice { Standing, Even };
 
 // The poses of a clip: `count` key poses, and 24 motion samples evenly over its duration (these
 // decide rho and the joint types).
-PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice = KeyPoseChoice::Standing);
+PoseSet clip_poses(const RiggedModel& m, const Clip& c, int count, KeyPoseChoice choice = KeyPoseChoice::Standing,
+                   const Trace& trace = {});
 
 }  // namespace chimera

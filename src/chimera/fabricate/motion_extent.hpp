@@ -12,12 +12,12 @@ namespace chimera {
 // One pose: the local transform of every joint (#J of them), as sample_clip returns.
 using Pose = std::vector<Trs>;
 
-// M_k^i of Eq. rho: joint i's local rotation in pose k relative to its rest local rotation (3 by 3).
+// M_k^i of Eq. 4: joint i's local rotation in pose k relative to its rest local rotation (3 by 3).
 // The translation part is left out: it carries model units (rho would change with the print
 // height) and a joint's articulation is its rotation.
 Eigen::Matrix3d joint_motion(const Joint& j, const Trs& posed);
 
-// rho_i = sum_k ||M_k^i - I||_F^2 (Eq. rho, section 5.1), one value per joint. For a rotation by
+// paper §5.1 Eq. 4: rho_i = sum_k ||M_k^i - I||_F^2, one value per joint. For a rotation by
 // angle t, ||M - I||_F^2 = 4 (1 - cos t).
 std::vector<double> motion_extent(const Skeleton& s, const std::vector<Pose>& poses);
 

@@ -150,7 +150,7 @@ MatrixX3d place_in_frame(const MatrixX3d& V, const Eigen::Matrix3d& R) {
 Result<GeometryFrame> geometry_frame(const MatrixX3d& V, const MatrixX3i& F, const GeometryFrameOptions& o) {
   if (V.rows() < 4 || F.rows() < 4) return bad_input("", "mesh is empty or too small for a frame");
   if (!V.allFinite()) return bad_input("", "mesh has non-finite vertex positions");
-  const bool debug = std::getenv("CHIMERA_FRAME_DEBUG") != nullptr;
+  const bool debug = static_cast<bool>(o.trace);
   GeometryFrame out;
 
   // 1. The left/right axis.
@@ -187,7 +187,7 @@ Result<GeometryFrame> geometry_frame(const MatrixX3d& V, const MatrixX3i& F, con
   out.contacts = g0.contacts;
   if (debug)
     for (int k = 0; k < steps; k += std::max(1, steps / 72))
-      std::fprintf(stderr, "frame: theta %5.1f up (%6.3f %6.3f %6.3f) margin %7.4f extent %5.3f score %7.4f contacts %d\n",
+      trace(o.trace, "frame: theta %5.1f up (%6.3f %6.3f %6.3f) margin %7.4f extent %5.3f score %7.4f contacts %d",
                    360.0 * k / steps, grounds[k].up.x(), grounds[k].up.y(), grounds[k].up.z(), grounds[k].margin,
                    grounds[k].extent, grounds[k].score, grounds[k].contacts);
 
@@ -240,17 +240,17 @@ Result<GeometryFrame> geometry_frame(const MatrixX3d& V, const MatrixX3i& F, con
                 to_string(out.guessed), out.score[0], out.score[1]);
   out.reason = buf;
   if (debug) {
-    std::fprintf(stderr, "frame: toe cue %.4f (frame 0 forward)\n", toes);
-    std::fprintf(stderr, "frame: sym normal (%.3f %.3f %.3f) err %.4f\n", n.x(), n.y(), n.z(), sym.relative_error);
-    std::fprintf(stderr, "frame: swept up (%.3f %.3f %.3f) refined (%.3f %.3f %.3f)\n", g0.up.x(), g0.up.y(),
+    trace(o.trace, "frame: toe cue %.4f (frame 0 forward)", toes);
+    trace(o.trace, "frame: sym normal (%.3f %.3f %.3f) err %.4f", n.x(), n.y(), n.z(), sym.relative_error);
+    trace(o.trace, "frame: swept up (%.3f %.3f %.3f) refined (%.3f %.3f %.3f)", g0.up.x(), g0.up.y(),
                  g0.up.z(), up.x(), up.y(), up.z());
     for (int k = 0; k < 2; ++k) {
       const Result<ClassGuess>& q = k ? q1 : q0;
       if (q)
-        std::fprintf(stderr, "frame: sign %d scores %.3f %.3f %.3f embed %.3f %.3f %.3f feet %d\n", k, q->score[0],
+        trace(o.trace, "frame: sign %d scores %.3f %.3f %.3f embed %.3f %.3f %.3f feet %d", k, q->score[0],
                      q->score[1], q->score[2], q->embed_cost[0], q->embed_cost[1], q->embed_cost[2], q->feet);
     }
-    std::fprintf(stderr, "frame: %s\n", out.reason.c_str());
+    trace(o.trace, "frame: %s", out.reason.c_str());
   }
   return out;
 }

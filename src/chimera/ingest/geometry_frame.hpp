@@ -33,6 +33,7 @@
 #include "chimera/core/mesh.hpp"
 #include "chimera/core/model.hpp"
 #include "chimera/core/status.hpp"
+#include "chimera/core/trace.hpp"
 #include "chimera/ingest/detect_symmetry.hpp"
 #include "chimera/rig/curve_skeleton.hpp"
 
@@ -54,6 +55,7 @@ struct GeometryFrameOptions {
   double toe_weight = 10.0;
   // Forward sign cost gap (guess_class score units) at which the sign confidence reaches 1 - 1/e.
   double sign_scale = 1.0;
+  Trace trace;  // the sweep's candidates and the final choice, line by line (core/trace.hpp)
 };
 
 struct GeometryFrame {

@@ -74,12 +74,12 @@ double bridge_triangle_cost(const BridgeLoop& P, const BridgeLoop& Q, const std:
 // points outward of the bridge for the orientation above.
 Eigen::Vector3d bridge_edge_normal(const BridgeLoop& P, const BridgeLoop& Q, int i, int j);
 
-// Paper Eq. 1: E_m = w E_s + E_r.
+// paper §4.1 Eq. 1: E_m = w E_s + E_r.
 inline double merge_energy(double shape, double regularity, double w) { return w * shape + regularity; }
-// Paper Eq. 2: E_s = 3 - n_t.n_1 - n_t.n_2 - n_t.n_3 (n_t zero for a degenerate triangle: E_s = 3).
+// paper §4.1 Eq. 2: E_s = 3 - n_t.n_1 - n_t.n_2 - n_t.n_3 (n_t zero for a degenerate triangle: E_s = 3).
 double normal_consistency(const Eigen::Vector3d& nt, const Eigen::Vector3d& n1, const Eigen::Vector3d& n2,
                           const Eigen::Vector3d& n3);
-// Paper Eq. 3: E_r = |2 sqrt(3) r / l - 1|, r the inradius and l the longest edge; 0 for an
+// paper §4.1 Eq. 3: E_r = |2 sqrt(3) r / l - 1|, r the inradius and l the longest edge; 0 for an
 // equilateral triangle, 1 for a degenerate one.
 double triangle_regularity(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
