@@ -112,21 +112,11 @@ TEST(AnimateCli, BvhOntoManAndCesiumManKeepsTheSurfaceWhole) {
     const fs::path in = dir / (fs::path(file).stem().string() + ".glb"), out = dir / "out.glb";
     ASSERT_TRUE(io::save_model(m.value(), in).ok());
     const std::string bvh = (mocap / (capture + ".bvh")).string();
-    // The man as the repository stores him (4 influences per vertex in the glb: where the bone-heat
-    // weights are cut to 4, neighbours keep different joints) stretches a 1.3 mm edge at his right
-    // shoulder ~10x when the performer raises the right arm at 2.2-2.4 s, over the default limit;
-    // in memory, with all his weights, the same clip stays at 4.1x (RootMotion.*). Refused with
-    // the one line; a looser --max-stretch writes it.
-    std::vector<std::string> limit;
-    if (capture == "131_01") {
-      const RunResult refused = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string()});
-      expect_one_line_error(refused, "clip '131_01' stretches an edge");
-      EXPECT_FALSE(fs::exists(out));
-      limit = {"--max-stretch", "12"};
-    }
-    std::vector<std::string> argv{CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string(), "--json"};
-    argv.insert(argv.end(), limit.begin(), limit.end());
-    const RunResult r = run(argv);
+    // The man as the repository stores him: 4 influences per vertex in the glb. A plain top-4 cut of
+    // his bone-heat weights left neighbours at his right shoulder on different joints and tore a
+    // 1.3 mm edge 10x when the performer raises the right arm (2.2 s); the continuous cut
+    // (core/skin.hpp top_influences) keeps him under the default limit, with no --max-stretch.
+    const RunResult r = run({CHIMERA_EXE, "animate", in.string(), "--bvh", bvh, "--out", out.string(), "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.err, "");
     const json j = json::parse(r.out);
@@ -136,7 +126,7 @@ TEST(AnimateCli, BvhOntoManAndCesiumManKeepsTheSurfaceWhole) {
                 file.c_str(), capture.c_str(), sc["max_stretch"].get<double>(), sc["stretch_time_s"].get<double>(),
                 sc["stretch_joint"].get<std::string>().c_str(), sc["bone_distance_height"].get<double>(),
                 j["root_joint"].get<std::string>().c_str(), j.value("foot_slip", json::object()).dump().c_str());
-    EXPECT_LT(sc["max_stretch"].get<double>(), capture == "131_01" ? 12.0 : 8.0);
+    EXPECT_LT(sc["max_stretch"].get<double>(), 8.0);
     EXPECT_GE(sc["samples"].get<int>(), 24);
     EXPECT_EQ(sc["clip"], capture);
     if (capture == "131_01") {

@@ -7,6 +7,8 @@
 #include "chimera/animate/clip_surface_check.hpp"
 #include "chimera/io/load.hpp"
 
+#include "../shared/ingested.hpp"
+
 using namespace chimera;
 
 namespace {
@@ -110,6 +112,35 @@ TEST(ClipSurfaceCheck, BundledArtistClipsStayUnderTheLimit) {
                   c.name.c_str(), s.max_stretch, s.stretch_time, s.stretch_joint.c_str(), s.bone_distance_height, s.samples);
       EXPECT_LT(s.max_stretch, SurfaceCheckOptions{}.max_stretch) << file << " " << c.name;
       EXPECT_GT(s.max_stretch, 1.0) << file << " " << c.name;  // they do bend
+    }
+  }
+}
+
+// Ingest carries every artist clip into the repository, on a surface it repaired: pieces that
+// pass through each other (Frankie's tail in its body) united, gaps wrapped (snoutx10k's legs). A
+// carried clip must play on the new surface as it did on the artist's: under the limit, or where
+// the artist's own skin already exceeds it (Frankie's 1.2 mm ankle edges, weighted 1.0 to the foot
+// on one end and 0.96 to the shin on the other, stretch 13-26x in its own clips), no more than
+// 1.5 times as far: Frankie's head turns reach 9.6x ingested where they reach 6.5x as loaded, at
+// the head's cut (isoline 0.5 of its weight), an open item in docs/INGEST.md. A closest-point transfer of the weights alone tore them 540x (Frankie's
+// tail) and 36x (snoutx10k's crotch) before the junction blend (ingest/blend_junction_weights.hpp).
+TEST(ClipSurfaceCheck, ClipsCarriedByIngestPlayAsOnTheArtistsSurface) {
+  for (const char* file : {"frankie/Frankie.iqm", "snoutx10k/snoutx10k.iqm", "cesium_man/CesiumMan.glb", "fox/Fox.glb",
+                           "rigged_figure/RiggedFigure.glb"}) {
+    auto artist = io::load_model(std::filesystem::path(CHIMERA_DATA_DIR) / file);
+    ASSERT_TRUE(artist.ok()) << artist.error().what();
+    const Result<RiggedModel>& r = test::ingested(file);
+    ASSERT_TRUE(r.ok()) << r.error().what();
+    const RiggedModel& m = r.value();
+    ASSERT_EQ(m.clips.size(), artist->clips.size()) << file;
+    ASSERT_FALSE(m.clips.empty()) << file;
+    for (size_t k = 0; k < m.clips.size(); ++k) {
+      const SurfaceCheck before = clip_surface_check(*artist, artist->clips[k]);
+      const SurfaceCheck after = clip_surface_check(m, m.clips[k]);
+      std::printf("[%s] %s: stretch %.2fx as loaded, %.2fx ingested (%s)\n", file, m.clips[k].name.c_str(),
+                  before.max_stretch, after.max_stretch, after.stretch_joint.c_str());
+      EXPECT_LT(after.max_stretch, std::max(SurfaceCheckOptions{}.max_stretch, 1.5 * before.max_stretch))
+          << file << " " << m.clips[k].name << " at " << after.stretch_time << " s (" << after.stretch_joint << ")";
     }
   }
 }

@@ -130,23 +130,23 @@ Motion check_body_whole(const RiggedModel& target, const RetargetResult& r, cons
   Motion m;
   const Skeleton& s = target.skeleton;
   // The motion's own effect, with every weight the ingest gave; and the skin as a glb stores it
-  // (4 influences per vertex), which `chimera animate` checks. The man's and the centaur's
-  // bone-heat weights cut to 4 leave neighbours on different joints and tear 10-19x wherever the
-  // arms move (docs/ANIMATE.md); the root path used to tear 122x: held under 20x.
+  // (4 influences per vertex, core/skin.hpp's continuous cut), which `chimera animate` checks. A
+  // plain top-4 cut of the man's and the centaur's bone-heat weights left neighbours on different
+  // joints and tore 10-19x wherever the arms moved; the root path used to tear 122x.
   SurfaceCheckOptions every_weight;
   every_weight.max_influences = 0;
   const SurfaceCheck sc = clip_surface_check(target, r.clip, every_weight);
   const SurfaceCheck sc4 = clip_surface_check(target, r.clip);
   m.stretch = sc.max_stretch;
   m.stretch4 = sc4.max_stretch;
-  EXPECT_LT(sc4.max_stretch, 20.0) << who << ": stretch with 4 influences " << sc4.max_stretch << " at " << sc4.stretch_time
-                                   << " s (" << sc4.stretch_joint << ")";
   // CesiumMan with 131_01 bends its left elbow (Skeleton_arm_joint_L__4_) further than its artist's
-  // walk does (6.1x at the same joint) and reaches 9.0x at 3.09 s, travelling or not: its skin
-  // weights, not the root path (which made it tens of times). Recorded, not hidden: under 9.5x.
+  // walk does (6.1x at the same joint) and reaches 9.0x at 3.09 s, travelling or not: its artist's
+  // skin weights (4 a vertex, untouched by the cut), not the root path (which made it tens of
+  // times). Recorded, not hidden: under 9.5x.
   const double limit = who.rfind("cesium_man/CesiumMan.glb <- 131_01", 0) == 0 ? 9.5 : SurfaceCheckOptions{}.max_stretch;
-  EXPECT_LT(sc.max_stretch, limit) << who << ": stretch " << sc.max_stretch << " at " << sc.stretch_time << " s ("
-                                   << sc.stretch_joint << ")";
+  for (const SurfaceCheck* c : {&sc, &sc4})
+    EXPECT_LT(c->max_stretch, limit) << who << ": stretch (" << (c == &sc ? "every weight" : "4 influences") << ") "
+                                     << c->max_stretch << " at " << c->stretch_time << " s (" << c->stretch_joint << ")";
   const int hips = hips_of(s);
   if (hips < 0) return m;  // a centaur: no biped legs, no root path
   EXPECT_EQ(r.root, s.joints[hips].name) << who;

@@ -210,9 +210,12 @@ TEST(FabricateEvolved, FourLeggedWalkNeedsCarvingToStand) {
   const Fabricated f = fabricate(in, "four_legged", extra);
   check_printable(f, "four_legged", 3);
   ASSERT_FALSE(f.report.is_null());
+  // Standing is the centre of mass at least --min-margin-mm (1 mm by default) inside the support
+  // polygon: a pose below that before carving and at or above it after was rescued by carving.
+  const double need = 1.0;
   int rescued = 0;
   for (const auto& p : f.report["poses"])
-    rescued += p["before"]["margin_mm"].get<double>() < 0 && p["after"]["margin_mm"].get<double>() > 0;
+    rescued += p["before"]["margin_mm"].get<double>() < need && p["after"]["margin_mm"].get<double>() >= need;
   EXPECT_GE(rescued, 1) << "no pose needed carving";
   EXPECT_GT(f.report["carving"]["carved_volume_mm3"].get<double>(), 0.0);
 }

@@ -271,7 +271,9 @@ TEST_F(StudioLimits, QueueLimitAnswers429AndStoresNothing) {
   q = client().Post("/api/jobs", claim, "application/json");
   ASSERT_TRUE(q);
   EXPECT_EQ(q->status, 202) << q->body;
-  for (const std::string& id : {a, json::parse(q->body).value("job", std::string())}) {
+  // The queued one first: cancelled before the worker can reach it (cancelling the running one
+  // first let the worker start the queued Fox and, on a loaded machine, finish it).
+  for (const std::string& id : {json::parse(q->body).value("job", std::string()), a}) {
     client().Post(("/api/jobs/" + id + "/cancel").c_str(), "", "application/json");
     EXPECT_EQ(wait_job(id)["state"], "cancelled");
   }

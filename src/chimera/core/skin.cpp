@@ -48,7 +48,20 @@ std::vector<std::vector<Influence>> top_influences(const SkinWeights& w, int k) 
     std::stable_sort(row.begin(), row.end(), [](const Influence& a, const Influence& b) {
       return a.weight > b.weight || (a.weight == b.weight && a.joint < b.joint);
     });
-    if (static_cast<int>(row.size()) > k) row.resize(k);
+    if (static_cast<int>(row.size()) > k) {
+      // Continuous cut: the (k+1)-th weight is taken off the k kept, so a joint that enters or
+      // leaves a vertex's top k does so at weight 0, and the two vertices of an edge on which the
+      // k-th and (k+1)-th weights cross follow the same joints (a plain cut switches one joint of
+      // weight w_k for another there, and the edge tears in a pose).
+      const double cut = row[k].weight;
+      row.resize(k);
+      double kept = 0;
+      for (auto& i : row) kept += i.weight - cut;
+      if (kept > 1e-9 * (kept + k * cut)) {
+        for (auto& i : row) i.weight -= cut;
+        row.erase(std::remove_if(row.begin(), row.end(), [](const Influence& i) { return i.weight <= 0; }), row.end());
+      }
+    }
     double sum = 0;
     for (auto& i : row) sum += i.weight;
     if (sum > 0)

@@ -177,7 +177,9 @@ nlohmann::json IngestReport::to_json() const {
                      {"faces_before", w.faces_before},
                      {"faces_after", w.faces_after},
                      {"genus_after", w.genus_after},
-                     {"max_weight_transfer_distance", w.max_weight_transfer_distance}};
+                     {"max_weight_transfer_distance", w.max_weight_transfer_distance},
+                     {"weight_junction_edges", w.weight_junction_edges},
+                     {"weight_blended_vertices", w.weight_blended_vertices}};
   j["frame"] = frame_report_json(frame);
   j["autorigged"] = autorigged;
   j["reskinned"] = reskinned;

@@ -734,12 +734,21 @@ Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions
     SkinWeights weights;
     if (m.rigged()) {
       weights = transfer_weights(index, kept.F, w.weights, kept.V, mesh.V);
-      if (auto e = validate_weights(weights, 1e-9); !e.empty())
-        throw std::runtime_error("weight transfer failed: " + e);
       char buf[160];
       std::snprintf(buf, sizeof buf, "carried skin weights over by closest point (farthest %.3g)",
                     rep.max_weight_transfer_distance);
       rep.steps.push_back(buf);
+      BlendedWeights blended = blend_junction_weights(index, kept.V, kept.F, mesh.V, mesh.F, weights, opts.junction_blend);
+      rep.weight_junction_edges = blended.junction_edges;
+      rep.weight_blended_vertices = blended.blended_vertices;
+      if (blended.blended_vertices > 0) {
+        weights = std::move(blended.weights);
+        std::snprintf(buf, sizeof buf, "blended the weights of %d vertices around %d edges joining pieces skinned apart",
+                      blended.blended_vertices, blended.junction_edges);
+        rep.steps.push_back(buf);
+      }
+      if (auto e = validate_weights(weights, 1e-9); !e.empty())
+        throw std::runtime_error("weight transfer failed: " + e);
     }
     if (auto e = validate_mesh(mesh); !e.empty()) throw std::runtime_error("repaired mesh is invalid: " + e);
     commit(std::move(mesh), std::move(weights));

@@ -20,6 +20,7 @@
 #include "chimera/core/mesh.hpp"
 #include "chimera/core/model.hpp"
 #include "chimera/core/status.hpp"
+#include "chimera/ingest/blend_junction_weights.hpp"
 
 namespace chimera {
 
@@ -76,6 +77,8 @@ struct WatertightOptions {
   bool keep_closed_self_intersecting = true;
   // How the local repair cuts out and refills the regions around the intersections.
   RefillOptions refill;
+  // Where the repair joins pieces skinned to different bones, the weights are blended across.
+  JunctionBlendOptions junction_blend;
   // Skip the fill-and-union attempt and wrap directly.
   bool force_wrap = false;
   // Parts the union leaves apart are joined by thin prisms across gaps up to this fraction of
@@ -130,6 +133,8 @@ struct WatertightReport {
   int genus_after = -1;
   double volume_after = 0.0;
   double max_weight_transfer_distance = 0.0;  // largest vertex-to-source distance, model units
+  // Skin weights blended where the repair joined surfaces skinned apart (blend_junction_weights).
+  int weight_junction_edges = 0, weight_blended_vertices = 0;
   double seconds = 0.0;
 
   // One line, e.g. "filled 7 holes, united 9 parts: 3520 -> 3911 faces, 1 component, 0.21 s".

@@ -126,6 +126,27 @@ Part part_subtree(const RiggedModel& m, int p) {
   return out;
 }
 
+namespace {
+
+// The outward normal at a sided insert's site, made the mirror image of the other side's: the
+// hit face's normal averaged with the mirrored normal of the face the mirrored ray hits on main
+// (before either side was inserted). Only for a pair inserted in one call: a side inserted
+// alone may face one already there. A body symmetric about x = 0 but triangulated differently
+// on its two sides (a coarse game mesh) otherwise tilts a pair of inserted arms apart by 20
+// degrees. Unchanged when the joint is off the plane or the mirrored ray finds no surface.
+Eigen::Vector3d mirror_consistent_normal(const RiggedModel& main, const Eigen::Vector3d& origin,
+                                         const Eigen::Vector3d& dir, const Eigen::Vector3d& normal) {
+  const Box box = bounding_box(main.mesh.V);
+  if (std::abs(origin.x()) > 0.01 * box.diagonal()) return normal;
+  const Eigen::Vector3d flip(-1, 1, 1);
+  auto other = attach_site(main.mesh, origin.cwiseProduct(flip), dir.cwiseProduct(flip));
+  if (!other) return normal;
+  const Eigen::Vector3d n = normal + other->normal.cwiseProduct(flip);
+  return n.norm() > 1e-9 ? Eigen::Vector3d(n.normalized()) : normal;
+}
+
+}  // namespace
+
 Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& donor, const std::string& part,
                                    const PartMergeOptions& opts) {
   const std::string& mf = opts.main_file;
@@ -144,6 +165,10 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
   // Copies, so that the index list does not shift under us.
   std::vector<Part> donor_tops;
   for (int d : donor_parts) donor_tops.push_back(donor.meta.parts[d]);
+  // Both sides in one call (a family): their sites are made mirror images of each other.
+  bool has_left = false, has_right = false;
+  for (const Part& p : donor_tops) has_left |= side_of(p.label) == ".L", has_right |= side_of(p.label) == ".R";
+  const bool pair = has_left && has_right;
 
   for (size_t k = 0; k < donor_parts.size(); ++k) {
     PartMergeStep step;
@@ -219,9 +244,11 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
       Eigen::Vector3d dir = part_frame.normal;
       if (side == ".L") dir = Eigen::Vector3d::UnitX();
       if (side == ".R") dir = -Eigen::Vector3d::UnitX();
-      auto s = attach_site(current.mesh, joint_position(current.skeleton, at), dir);
+      const Eigen::Vector3d origin = joint_position(current.skeleton, at);
+      auto s = attach_site(current.mesh, origin, dir);
       if (!s) return with_file(s.error(), mf);
       site = *s;
+      if (pair) site.normal = mirror_consistent_normal(main, origin, dir, site.normal);
       // Against the original main, so both sides of a pair get the same scale.
       const double ds = body_size(donor.mesh), ms = body_size(main.mesh);
       const double scale = opts.scale_to_body && ds > 0 && ms > 0 ? ms / ds : 1.0;
