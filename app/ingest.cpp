@@ -11,6 +11,7 @@
 #include "chimera/core/hash.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/ingest/ingest_character.hpp"
+#include "chimera/workflow/carried_clips_check.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/entry_record.hpp"
 #include "chimera/repo/folder_state.hpp"
@@ -129,6 +130,8 @@ int run_ingest(const IngestArgs& a) {
                         {"joints", m.skeleton.size()},
                         {"parts", m.meta.parts.size()},
                         {"report", rep.to_json()}};
+    const CarriedClipsCheck clips = check_carried_clips(*model, m);
+    if (!clips.clips.empty()) j["surface_check"] = clips.to_json();
     results.push_back(j);
     if (a.json) continue;
     std::printf("%s -> %s (%s", file.c_str(), repository->glb_path(name).c_str(), to_string(m.meta.character_class));
@@ -149,6 +152,10 @@ int run_ingest(const IngestArgs& a) {
     for (const Part& p : m.meta.parts) std::printf(" %s", p.label.c_str());
     std::printf("\n  symmetry: normal (%.3f %.3f %.3f), error %.3g of the diagonal\n", rep.symmetry.plane.normal.x(),
                 rep.symmetry.plane.normal.y(), rep.symmetry.plane.normal.z(), rep.symmetry.relative_error);
+    if (!clips.clips.empty())
+      std::printf("  clips: %zu carried, largest stretch %.1fx (%s), as loaded %.1fx; %d over the %.0fx limit (as loaded %d)\n",
+                  clips.clips.size(), clips.max_stretch(), clips.to_json()["worst"].get<std::string>().c_str(),
+                  clips.max_stretch_as_loaded(), clips.over_limit(), clips.limit, clips.over_limit_as_loaded());
     std::printf("  %d vertices, %d triangles, %.2f s\n", m.mesh.num_vertices(), m.mesh.num_faces(), rep.total_seconds);
   }
   if (a.collect) *a.collect = results;

@@ -8,6 +8,7 @@
 #include "../trace_sink.hpp"
 #include "chimera/core/hash.hpp"
 #include "chimera/ingest/ingest_character.hpp"
+#include "chimera/workflow/carried_clips_check.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/repo/repository.hpp"
 
@@ -104,7 +105,7 @@ Result<json> ingest_upload(const JobContext& ctx, const fs::path& file, const st
   r->model.meta.entry = app::provenance(final_name, *hash, *r);  // so that `repo reindex` can rebuild the row
   if (Status s = repository.add(r->model, app::make_record(final_name, filename, *hash, *r)); !s) return s.error();
   const RiggedModel& m = r->model;
-  return json{{"status", "added"},
+  json out{{"status", "added"},
               {"name", final_name},
               {"file", filename},
               {"class", to_string(m.meta.character_class)},
@@ -113,6 +114,9 @@ Result<json> ingest_upload(const JobContext& ctx, const fs::path& file, const st
               {"joints", m.skeleton.size()},
               {"parts", m.meta.parts.size()},
               {"report", r->report.to_json()}};
+  const CarriedClipsCheck clips = check_carried_clips(*model, m);
+  if (!clips.clips.empty()) out["surface_check"] = clips.to_json();
+  return out;
 }
 
 }  // namespace chimera::studio

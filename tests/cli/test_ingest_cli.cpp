@@ -16,6 +16,7 @@
 #include "chimera/core/topology.hpp"
 #include "chimera/io/load.hpp"
 #include "chimera/io/save.hpp"
+#include "chimera/animate/clip_surface_check.hpp"
 #include "chimera/repo/repository.hpp"
 #include "process.hpp"
 
@@ -84,6 +85,33 @@ void AllTenCharactersIngest(const Ingested& in) {
     EXPECT_EQ(j[i]["name"], kCharacters[i].name);
     EXPECT_EQ(j[i]["class"], kCharacters[i].cls) << kCharacters[i].name;
   }
+  // Every carried clip is surface checked as loaded and as the entry plays it (issue 24): ingest
+  // adds no tear (at most 1.5 times the artist's own stretch, or under the limit), and the number
+  // reported is the entry's as read back from its glb.
+  auto repository = chimera::repo::Repository::open(in.repo, false);
+  ASSERT_TRUE(repository.ok()) << repository.error().what();
+  int checked = 0;
+  for (size_t i = 0; i < j.size(); ++i) {
+    auto m = repository->load(j[i]["name"].get<std::string>());
+    ASSERT_TRUE(m.ok()) << m.error().what();
+    if (m->clips.empty()) {
+      EXPECT_FALSE(j[i].contains("surface_check")) << j[i]["name"];
+      continue;
+    }
+    ASSERT_TRUE(j[i].contains("surface_check")) << j[i]["name"];
+    const json& sc = j[i]["surface_check"];
+    ASSERT_EQ(sc["per_clip"].size(), m->clips.size()) << j[i]["name"];
+    for (size_t k = 0; k < m->clips.size(); ++k) {
+      const json& c = sc["per_clip"][k];
+      EXPECT_EQ(c["clip"], m->clips[k].name);
+      const double carried = c["max_stretch"].get<double>(), loaded = c["as_loaded_max_stretch"].get<double>();
+      EXPECT_LT(carried, std::max(sc["limit"].get<double>(), 1.5 * loaded)) << j[i]["name"] << " " << c["clip"];
+      const double reread = chimera::clip_surface_check(*m, m->clips[k]).max_stretch;
+      EXPECT_NEAR(reread, carried, 0.02 * carried) << j[i]["name"] << " " << c["clip"];
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 29);  // Fox 3, CesiumMan 1, RiggedFigure 1, snoutx10k 12, Frankie 12
 }
 
 void VerifyPasses(const Ingested& in) {
