@@ -12,6 +12,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "../shared/file_bytes.hpp"
 #include "../shared/data_path.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
@@ -50,15 +51,8 @@ class TempDir {
   fs::path path_;
 };
 
-void write_bytes(const fs::path& p, const std::string& bytes) {
-  std::ofstream out(p, std::ios::binary);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
-
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using chimera_test::read_bytes;
+using chimera_test::write_bytes;
 
 RiggedModel load_ok(const fs::path& p) {
   auto r = io::load_model(p);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 
+#include "../shared/file_bytes.hpp"
 #include "../shared/data_path.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
@@ -30,7 +31,7 @@ fs::path temp_dir(const std::string& name) {
   return dir;
 }
 
-void write_bytes(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::ios::binary) << bytes; }
+using chimera_test::write_bytes;
 
 // Writes IQM v2 files (layout of the IQM developer kit's iqm.txt) for synthetic tests.
 struct IqmBuilder {

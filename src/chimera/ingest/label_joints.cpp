@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/ingest/label_joints.hpp"
 
+#include "chimera/ingest/parse_joint_name.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
@@ -14,136 +16,6 @@ namespace chimera {
 namespace {
 
 using Eigen::Vector3d;
-
-enum class Kind { None, Torso, Neck, Head, Tail, Arm, Leg, ForeLeg, HindLeg, Wing };
-
-bool is_limb(Kind p) { return p == Kind::Arm || p == Kind::Leg || p == Kind::ForeLeg || p == Kind::HindLeg || p == Kind::Wing; }
-
-const char* part_text(Kind p) {
-  switch (p) {
-    case Kind::Torso: return "torso";
-    case Kind::Neck: return "neck";
-    case Kind::Head: return "head";
-    case Kind::Tail: return "tail";
-    case Kind::Arm: return "arm";
-    case Kind::Leg: return "leg";
-    case Kind::ForeLeg: return "foreleg";
-    case Kind::HindLeg: return "hindleg";
-    case Kind::Wing: return "wing";
-    default: return "";
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Names
-
-// "b_LeftForeArm_010" -> b left fore arm 010; "Finger1.L.002" -> finger 1 l 002;
-// "mixamorig:LeftUpLeg" -> mixamorig left up leg; "CTRL_FK_Humerus.L" -> ctrl fk humerus l.
-std::vector<std::string> tokenize(const std::string& name) {
-  std::vector<std::string> out;
-  std::string cur;
-  auto flush = [&] {
-    if (!cur.empty()) out.push_back(cur);
-    cur.clear();
-  };
-  for (size_t i = 0; i < name.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(name[i]);
-    if (!std::isalnum(c)) {
-      flush();
-      continue;
-    }
-    if (!cur.empty()) {
-      const unsigned char prev = static_cast<unsigned char>(name[i - 1]);
-      const bool digit_change = std::isdigit(c) != std::isdigit(prev);
-      const bool lower_upper = std::islower(prev) && std::isupper(c);
-      // "FKHumerus": split before the capital that starts a lower-case word.
-      const bool acronym_end = std::isupper(prev) && std::isupper(c) && i + 1 < name.size() &&
-                               std::islower(static_cast<unsigned char>(name[i + 1]));
-      if (digit_change || lower_upper || acronym_end) flush();
-    }
-    cur.push_back(static_cast<char>(std::tolower(c)));
-  }
-  flush();
-  return out;
-}
-
-bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
-bool contains(const std::string& s, const char* p) { return s.find(p) != std::string::npos; }
-
-// The part a single word names, or None. Checked in priority order over all words of a name, so
-// that "Bip01 L Thigh" is a leg, not the torso "Bip01" prefix, and "HeadTop_End" a head.
-Kind word_part(const std::string& w, int level) {
-  switch (level) {
-    case 0:
-      return contains(w, "wing") ? Kind::Wing : Kind::None;
-    case 1:
-      return contains(w, "tail") ? Kind::Tail : Kind::None;
-    case 2:
-      for (const char* k : {"head", "skull", "jaw", "eye", "ear", "nose", "mouth", "tongue", "teeth", "tooth",
-                            "brow", "chin", "cheek", "face", "snout", "muzzle", "beak", "horn", "antler"})
-        if (starts_with(w, k)) return Kind::Head;
-      if (contains(w, "head") || w == "lid" || w == "lip") return Kind::Head;
-      return Kind::None;
-    case 3:
-      return contains(w, "neck") ? Kind::Neck : Kind::None;
-    case 4:
-      if (starts_with(w, "armature")) return Kind::None;
-      for (const char* k : {"arm", "hand", "finger", "thumb", "pinky", "shoulder", "clavicle", "collar", "elbow",
-                            "wrist", "humerus", "radius", "ulna", "palm", "carpal"})
-        if (contains(w, k)) return Kind::Arm;
-      if (w == "index" || w == "middle" || w == "ring") return Kind::Arm;
-      return Kind::None;
-    case 5:
-      for (const char* k : {"leg", "thigh", "shin", "calf", "knee", "foot", "feet", "ankle", "heel", "femur",
-                            "tibia", "fibula", "paw", "hoof"})
-        if (contains(w, k)) return Kind::Leg;
-      if (starts_with(w, "toe")) return Kind::Leg;
-      return Kind::None;
-    case 6:
-      for (const char* k : {"hip", "pelvis", "spin", "chest", "torso", "root", "body", "rib", "belly", "abdomen",
-                            "waist", "trunk", "armature", "cog", "center", "centre", "bip", "stomach"})
-        if (starts_with(w, k)) return Kind::Torso;
-      return Kind::None;
-    default:
-      return Kind::None;
-  }
-}
-
-struct NameInfo {
-  Kind part = Kind::None;
-  char side = 0;        // 'L', 'R' or 0
-};
-
-NameInfo parse_name(const std::string& name) {
-  NameInfo info;
-  std::vector<std::string> words = tokenize(name), rest;
-  for (std::string w : words) {
-    char side = 0;
-    if (w == "l" || w == "left" || w == "lf" || w == "lft") side = 'L';
-    else if (w == "r" || w == "right" || w == "rt" || w == "rgt") side = 'R';
-    else if (starts_with(w, "left") && w.size() > 4) { side = 'L'; w = w.substr(4); }
-    else if (starts_with(w, "right") && w.size() > 5) { side = 'R'; w = w.substr(5); }
-    if (side && !info.side) info.side = side;
-    if (side && (w == "l" || w == "r" || w == "left" || w == "right" || w == "lf" || w == "lft" || w == "rt" || w == "rgt"))
-      continue;
-    rest.push_back(w);
-  }
-  for (int level = 0; level < 7 && info.part == Kind::None; ++level)
-    for (const auto& w : rest)
-      if (Kind p = word_part(w, level); p != Kind::None) {
-        info.part = p;
-        // A sided hip or pelvis joint is the top of a leg ("Hip.L" under "Hips").
-        if (p == Kind::Torso && info.side && (starts_with(w, "hip") || starts_with(w, "pelvis"))) info.part = Kind::Leg;
-        break;
-      }
-  // Quadruped rigs name their legs front/back: "FrontLeg.L", "leg_hind_R", "BackFoot".
-  if (info.part == Kind::Leg)
-    for (const auto& w : rest) {
-      if (w == "front" || w == "fore" || starts_with(w, "foreleg") || starts_with(w, "frontleg")) info.part = Kind::ForeLeg;
-      if (w == "hind" || w == "back" || w == "rear" || starts_with(w, "hindleg") || starts_with(w, "backleg")) info.part = Kind::HindLeg;
-    }
-  return info;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Geometry
@@ -178,7 +50,7 @@ struct LimbPair {
 
 struct Geometric {
   bool ok = false;                   // limbs and an up direction were found
-  std::vector<Kind> part;            // Arm = upper limb, Leg = ground limb (hind), ForeLeg = front ground limb
+  std::vector<JointKind> part;            // Arm = upper limb, Leg = ground limb (hind), ForeLeg = front ground limb
   std::vector<char> side;
   Vector3d up = Vector3d::Zero(), left = Vector3d::Zero();
   CharacterClass guess = CharacterClass::Unknown;
@@ -205,7 +77,7 @@ double mirror_residual(const Tree& t, const std::vector<int>& sa, const std::vec
 
 Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& o) {
   Geometric g;
-  g.part.assign(t.n, Kind::None);
+  g.part.assign(t.n, JointKind::None);
   g.side.assign(t.n, 0);
   if (t.n == 0) return g;
 
@@ -404,12 +276,12 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
     const auto& lp = pairs[k];
     const char sa = (t.centroid(lp.sa) - t.centroid(lp.sb)).dot(left) > 0 ? 'L' : 'R';
     const char sb = sa == 'L' ? 'R' : 'L';
-    const Kind p = !lp.ground ? Kind::Arm : static_cast<int>(k) == front_pair ? Kind::ForeLeg : Kind::Leg;
+    const JointKind p = !lp.ground ? JointKind::Arm : static_cast<int>(k) == front_pair ? JointKind::ForeLeg : JointKind::Leg;
     g.part[lp.a] = p, g.side[lp.a] = sa;
     g.part[lp.b] = p, g.side[lp.b] = sb;
   }
   for (int j = 0; j < t.n; ++j)
-    if (torso[j]) g.part[j] = Kind::Torso;
+    if (torso[j]) g.part[j] = JointKind::Torso;
   for (size_t i = 0; i < apps.size(); ++i) {
     const App& a = apps[i];
     if (static_cast<int>(i) == head) {
@@ -423,19 +295,19 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
       for (int i2 = 0; i2 < last; ++i2)
         if (t.kids[chain[i2]].size() >= 2) { start = std::min(start, i2); break; }
       start = last == 0 ? 0 : std::clamp(start, 1, last);
-      for (int i2 = 0; i2 < start; ++i2) g.part[chain[i2]] = Kind::Neck;
-      g.part[chain[start]] = Kind::Head;
-      for (int i2 = start + 1; i2 <= last; ++i2) g.part[chain[i2]] = Kind::Head;
-      if (start > 0 && g.part[a.root] == Kind::None) g.part[a.root] = Kind::Neck;
+      for (int i2 = 0; i2 < start; ++i2) g.part[chain[i2]] = JointKind::Neck;
+      g.part[chain[start]] = JointKind::Head;
+      for (int i2 = start + 1; i2 <= last; ++i2) g.part[chain[i2]] = JointKind::Head;
+      if (start > 0 && g.part[a.root] == JointKind::None) g.part[a.root] = JointKind::Neck;
     } else if (head >= 0 && (t.P[a.far] - t.P[a.attach]).dot(t.P[apps[head].far] - t.P[apps[head].attach]) < 0) {
-      g.part[a.root] = Kind::Tail;
+      g.part[a.root] = JointKind::Tail;
     } else {
-      g.part[a.root] = Kind::Torso;
+      g.part[a.root] = JointKind::Torso;
     }
   }
   // Everything else follows its parent (fingers their hand, ears their head).
   for (int j = 0; j < t.n; ++j)
-    if (g.part[j] == Kind::None && t.parent[j] >= 0) {
+    if (g.part[j] == JointKind::None && t.parent[j] >= 0) {
       g.part[j] = g.part[t.parent[j]];
       g.side[j] = g.side[t.parent[j]];
     }
@@ -444,7 +316,7 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
   std::vector<char> in_main(t.n, 0);
   for (int j : main_tree) in_main[j] = 1;
   for (int j = 0; j < t.n; ++j)
-    if (!in_main[j]) g.part[j] = Kind::None, g.side[j] = 0;
+    if (!in_main[j]) g.part[j] = JointKind::None, g.side[j] = 0;
 
   // Class: four legs on the ground, or a biped leaning like a bird.
   if (ground_pairs >= 2) {
@@ -469,7 +341,7 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
 
 // The chains of a labelled limb family: joints whose parent is not in the same chain.
 struct Chain { int root; std::vector<int> joints; };
-std::vector<Chain> chains_of(const Tree& t, const std::vector<Kind>& part, const std::vector<char>& side, Kind p) {
+std::vector<Chain> chains_of(const Tree& t, const std::vector<JointKind>& part, const std::vector<char>& side, JointKind p) {
   std::vector<Chain> out;
   for (int j = 0; j < t.n; ++j) {
     if (part[j] != p) continue;
@@ -549,8 +421,8 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
         if (wsum[j] > 1e-9) skin_at[j] = sum[j] / wsum[j];
     }
 
-    std::vector<NameInfo> names;
-    for (const auto& j : s.joints) names.push_back(parse_name(j.name));
+    std::vector<JointNameInfo> names;
+    for (const auto& j : s.joints) names.push_back(parse_joint_name(j.name));
     const Geometric geo = label_geometry(t, V, o);
 
     // Left from the names: per named part, the mean of its L joints minus that of its R joints
@@ -558,9 +430,9 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
     Vector3d names_left = Vector3d::Zero(), names_mid = Vector3d::Zero();
     int name_pairs = 0;
     {
-      std::map<Kind, std::pair<Vector3d, int>> sum[2];
+      std::map<JointKind, std::pair<Vector3d, int>> sum[2];
       for (int j = 0; j < t.n; ++j) {
-        if (!names[j].side || names[j].part == Kind::None) continue;
+        if (!names[j].side || names[j].part == JointKind::None) continue;
         auto& e = sum[names[j].side == 'L' ? 0 : 1][names[j].part];
         if (e.second == 0) e.first.setZero();
         e.first += t.P[j];
@@ -581,28 +453,28 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
 
     // Names first; children of limbs, heads and tails inherit; the geometry fills the rest.
     enum Source { FromName, FromGeometry, Fallback };
-    std::vector<Kind> part(t.n, Kind::None);
+    std::vector<JointKind> part(t.n, JointKind::None);
     std::vector<char> side(t.n, 0);
     std::vector<Source> src(t.n, Fallback);
     for (int j = 0; j < t.n; ++j) {
       const int p = t.parent[j];
-      const NameInfo& ni = names[j];
-      if (p >= 0 && (is_limb(part[p]) || part[p] == Kind::Head || part[p] == Kind::Tail)) {
+      const JointNameInfo& ni = names[j];
+      if (p >= 0 && (is_limb(part[p]) || part[p] == JointKind::Head || part[p] == JointKind::Tail)) {
         part[j] = part[p], side[j] = side[p], src[j] = src[p];
         continue;
       }
-      if (p >= 0 && part[p] == Kind::Neck) {
-        if (ni.part == Kind::Head || ni.part == Kind::Neck) part[j] = ni.part, src[j] = FromName;
-        else if (geo.part[j] == Kind::Head || geo.part[j] == Kind::Neck) part[j] = geo.part[j], src[j] = FromGeometry;
-        else part[j] = Kind::Neck, src[j] = src[p];
+      if (p >= 0 && part[p] == JointKind::Neck) {
+        if (ni.part == JointKind::Head || ni.part == JointKind::Neck) part[j] = ni.part, src[j] = FromName;
+        else if (geo.part[j] == JointKind::Head || geo.part[j] == JointKind::Neck) part[j] = geo.part[j], src[j] = FromGeometry;
+        else part[j] = JointKind::Neck, src[j] = src[p];
         continue;
       }
-      if (ni.part != Kind::None) {
+      if (ni.part != JointKind::None) {
         part[j] = ni.part, side[j] = ni.side, src[j] = FromName;
-      } else if (geo.part[j] != Kind::None) {
+      } else if (geo.part[j] != JointKind::None) {
         part[j] = geo.part[j], side[j] = geo.side[j], src[j] = FromGeometry;
       } else {
-        part[j] = Kind::Torso, src[j] = Fallback;
+        part[j] = JointKind::Torso, src[j] = Fallback;
       }
       if (!is_limb(part[j])) side[j] = 0;
       if (is_limb(part[j]) && !side[j]) {
@@ -610,28 +482,28 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
         double off = side_axis.squaredNorm() > 0 ? (skin_at[j] - side_origin).dot(side_axis) : 0.0;
         if (std::abs(off) > 0.01 * H) side[j] = off > 0 ? 'L' : 'R';
         else if (geo.side[j]) side[j] = geo.side[j];
-        else part[j] = Kind::Torso, src[j] = Fallback;  // a control joint on the midline
+        else part[j] = JointKind::Torso, src[j] = Fallback;  // a control joint on the midline
       }
     }
 
     // A neck without a head (CesiumMan's "neck_joint_2" is the head bone): the last joint of each
     // neck chain skins the head, so it and what hangs from it are the head.
-    if (std::none_of(part.begin(), part.end(), [](Kind k) { return k == Kind::Head; }))
+    if (std::none_of(part.begin(), part.end(), [](JointKind k) { return k == JointKind::Head; }))
       for (int j = 0; j < t.n; ++j) {
-        if (part[j] != Kind::Neck) continue;
-        const bool end = std::none_of(t.kids[j].begin(), t.kids[j].end(), [&](int c) { return part[c] == Kind::Neck; });
+        if (part[j] != JointKind::Neck) continue;
+        const bool end = std::none_of(t.kids[j].begin(), t.kids[j].end(), [&](int c) { return part[c] == JointKind::Neck; });
         if (end)
-          for (int k : t.subtree(j)) part[k] = Kind::Head;
+          for (int k : t.subtree(j)) part[k] = JointKind::Head;
       }
 
     // The class: given, or from what the names and the limbs say.
     bool named_wing = false, named_arm = false, named_leg = false, named_fore_hind = false;
     for (int j = 0; j < t.n; ++j) {
       if (src[j] != FromName) continue;
-      named_wing |= part[j] == Kind::Wing;
-      named_arm |= part[j] == Kind::Arm;
-      named_leg |= part[j] == Kind::Leg;
-      named_fore_hind |= part[j] == Kind::ForeLeg || part[j] == Kind::HindLeg;
+      named_wing |= part[j] == JointKind::Wing;
+      named_arm |= part[j] == JointKind::Arm;
+      named_leg |= part[j] == JointKind::Leg;
+      named_fore_hind |= part[j] == JointKind::ForeLeg || part[j] == JointKind::HindLeg;
     }
     CharacterClass c = cls;
     if (c == CharacterClass::Unknown) {
@@ -639,8 +511,8 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
         c = CharacterClass::Quadruped;
       } else if (named_leg && named_arm) {
         // Arms that reach down to the feet are front legs.
-        const auto legs = chains_of(t, part, side, Kind::Leg);
-        const auto arms = chains_of(t, part, side, Kind::Arm);
+        const auto legs = chains_of(t, part, side, JointKind::Leg);
+        const auto arms = chains_of(t, part, side, JointKind::Arm);
         Vector3d up = Vector3d::Zero();
         for (const auto& ch : legs) {
           int far = ch.root;
@@ -667,18 +539,18 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
       }
     }
     bool has_wing = false;
-    for (int j = 0; j < t.n; ++j) has_wing |= part[j] == Kind::Wing;
+    for (int j = 0; j < t.n; ++j) has_wing |= part[j] == JointKind::Wing;
     for (int j = 0; j < t.n; ++j) {
-      Kind& p = part[j];
+      JointKind& p = part[j];
       if (c == CharacterClass::Quadruped) {
-        if (p == Kind::Arm) p = Kind::ForeLeg;
-        else if (p == Kind::Leg) p = Kind::HindLeg;
+        if (p == JointKind::Arm) p = JointKind::ForeLeg;
+        else if (p == JointKind::Leg) p = JointKind::HindLeg;
       } else if (c == CharacterClass::Bird) {
-        if (p == Kind::Arm && !has_wing) p = Kind::Wing;
-        else if (p == Kind::ForeLeg || p == Kind::HindLeg) p = Kind::Leg;
+        if (p == JointKind::Arm && !has_wing) p = JointKind::Wing;
+        else if (p == JointKind::ForeLeg || p == JointKind::HindLeg) p = JointKind::Leg;
       } else {
-        if (p == Kind::ForeLeg) p = Kind::Arm;
-        else if (p == Kind::HindLeg) p = Kind::Leg;
+        if (p == JointKind::ForeLeg) p = JointKind::Arm;
+        else if (p == JointKind::HindLeg) p = JointKind::Leg;
       }
     }
 
@@ -696,7 +568,7 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
 
     bool any_name = false, any_geo = false;
     for (int j = 0; j < t.n; ++j) {
-      std::string label = part_text(part[j]);
+      std::string label = joint_kind_text(part[j]);
       if (!label.empty() && is_limb(part[j])) label += side[j] == 'L' ? ".L" : ".R";
       s.joints[j].label = label;
       any_name |= src[j] == FromName;
