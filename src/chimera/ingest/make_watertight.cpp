@@ -11,10 +11,12 @@
 #include <random>
 #include <sstream>
 
+#include "chimera/core/face_subsets.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/self_intersection.hpp"
 #include "chimera/core/topology.hpp"
 #include "chimera/core/winding_number.hpp"
+#include "chimera/ingest/bridge_shells.hpp"
 #include "chimera/ingest/transfer_weights.hpp"
 
 namespace chimera {
@@ -30,13 +32,6 @@ void flip_faces(Mesh& m) {
   m.F.col(1).swap(m.F.col(2));
   if (m.FTC.rows()) m.FTC.col(1).swap(m.FTC.col(2));
   if (m.FN.rows()) m.FN.col(1).swap(m.FN.col(2));
-}
-
-// The rows of F whose index is listed, as a new face table on the same vertices.
-MatrixX3i select_faces(const MatrixX3i& F, const std::vector<int>& faces) {
-  MatrixX3i out(faces.size(), 3);
-  for (size_t i = 0; i < faces.size(); ++i) out.row(i) = F.row(faces[i]);
-  return out;
 }
 
 // src restricted to the listed faces, with its corner tables; vertices stay indexed as before.
@@ -62,29 +57,8 @@ Mesh select_mesh(const Mesh& src, const std::vector<int>& faces) {
 
 // One component of (V, F) as a compact solid.
 Solid extract_solid(const MatrixX3d& V, const MatrixX3i& F, const std::vector<int>& faces) {
-  std::vector<int> remap(V.rows(), -1);
-  Solid s;
-  s.F.resize(faces.size(), 3);
-  int n = 0;
-  for (size_t i = 0; i < faces.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      int& r = remap[F(faces[i], k)];
-      if (r < 0) r = n++;
-      s.F(i, k) = r;
-    }
-  s.V.resize(n, 3);
-  for (int v = 0; v < V.rows(); ++v)
-    if (remap[v] >= 0) s.V.row(remap[v]) = V.row(v);
-  return s;
-}
-
-// Faces of each vertex-connected component.
-std::vector<std::vector<int>> component_faces(const MatrixX3i& F, int num_vertices) {
-  Eigen::VectorXi comp;
-  const int n = F.rows() ? connected_components(F, num_vertices, comp) : 0;
-  std::vector<std::vector<int>> out(n);
-  for (int f = 0; f < F.rows(); ++f) out[comp[f]].push_back(f);
-  return out;
+  FaceSubset c = compact_faces(V, F, faces);
+  return {std::move(c.V), std::move(c.F)};
 }
 
 // Area and signed volume of the faces listed.
@@ -143,107 +117,6 @@ void weld_rounded(MatrixX3d& V, MatrixX3i& F) {
   weld_vertices(m, 0.0);
   V = std::move(m.V);
   F = std::move(m.F);
-}
-
-// A closed hexagonal prism around the segment a-b, outward oriented.
-Solid prism(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
-  const Eigen::Vector3d axis = (b - a).normalized();
-  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
-  Solid s;
-  s.V.resize(14, 3);
-  for (int i = 0; i < 6; ++i) {
-    const double t = 2.0 * 3.14159265358979323846 * i / 6.0;
-    const Eigen::Vector3d d = radius * (std::cos(t) * u + std::sin(t) * v);
-    s.V.row(i) = (a + d).transpose();
-    s.V.row(6 + i) = (b + d).transpose();
-  }
-  s.V.row(12) = a.transpose();
-  s.V.row(13) = b.transpose();
-  s.F.resize(24, 3);
-  for (int i = 0; i < 6; ++i) {
-    const int j = (i + 1) % 6;
-    s.F.row(4 * i + 0) << i, j, 6 + j;
-    s.F.row(4 * i + 1) << i, 6 + j, 6 + i;
-    s.F.row(4 * i + 2) << 12, j, i;
-    s.F.row(4 * i + 3) << 13, 6 + i, 6 + j;
-  }
-  if (signed_volume(s.V, s.F) < 0) s.F.col(1).swap(s.F.col(2));
-  return s;
-}
-
-// Joins shells that the union left apart (parts modelled with a small gap between them, as
-// armour over a body) by thin prisms across the narrowest gap, nearest shell first, and unites
-// everything. Fails when a gap is wider than max_gap: then the shape is wrapped instead.
-bool bridge_shells(MatrixX3d& V, MatrixX3i& F, double max_gap, double min_radius, std::vector<std::string>& notes,
-                   int& bridges, std::string& why) {
-  auto shells = component_faces(F, static_cast<int>(V.rows()));
-  if (shells.size() < 2) return true;
-  std::vector<double> area(shells.size());
-  for (size_t c = 0; c < shells.size(); ++c) area[c] = area_of(V, F, shells[c]);
-  const size_t main = std::max_element(area.begin(), area.end()) - area.begin();
-  std::vector<int> connected = shells[main];
-  std::vector<char> done(shells.size(), 0);
-  done[main] = 1;
-  std::vector<Solid> operands{extract_solid(V, F, shells[main])};
-  std::vector<double> gaps;
-  for (size_t round = 1; round < shells.size(); ++round) {
-    const ClosestPointIndex index(V, select_faces(F, connected));
-    double best = std::numeric_limits<double>::infinity();
-    size_t best_shell = 0;
-    Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
-    for (size_t c = 0; c < shells.size(); ++c) {
-      if (done[c]) continue;
-      std::vector<char> seen(V.rows(), 0);
-      for (int f : shells[c])
-        for (int k = 0; k < 3; ++k) {
-          const int v = F(f, k);
-          if (seen[v]) continue;
-          seen[v] = 1;
-          const auto h = index.closest(V.row(v).transpose());
-          if (h.squared_distance < best) {
-            best = h.squared_distance;
-            best_shell = c;
-            from = V.row(v).transpose();
-            to = h.point;
-          }
-        }
-    }
-    const double gap = std::sqrt(best);
-    if (gap > max_gap) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "a part stays %.3g away from the rest (more than %.3g)", gap, max_gap);
-      why = buf;
-      return false;
-    }
-    // The prism reaches a radius into both shells so that the union overlaps them robustly.
-    const double radius = std::max(min_radius, 1.5 * gap);
-    Eigen::Vector3d dir = to - from;
-    if (dir.norm() < 1e-3 * radius) {
-      const int f = shells[best_shell][0];
-      dir = face_normals(V, select_faces(F, {f})).row(0).transpose();
-    }
-    dir.normalize();
-    operands.push_back(extract_solid(V, F, shells[best_shell]));
-    operands.push_back(prism(from - radius * dir, to + radius * dir, radius));
-    gaps.push_back(gap);
-    done[best_shell] = 1;
-    connected.insert(connected.end(), shells[best_shell].begin(), shells[best_shell].end());
-  }
-  MatrixX3d BV;
-  MatrixX3i BF;
-  if (!union_of_solids(operands, BV, BF, &why)) {
-    why = "bridging the separate parts failed: " + why;
-    return false;
-  }
-  V = std::move(BV);
-  F = std::move(BF);
-  std::ostringstream s;
-  s << "bridged " << plural(static_cast<int>(gaps.size()), "separate part", "separate parts")
-    << " to the rest across gaps of";
-  for (double g : gaps) s << " " << std::setprecision(3) << g;
-  notes.push_back(s.str());
-  bridges = static_cast<int>(gaps.size());
-  return true;
 }
 
 // Fill holes, orient, unite. Returns false with the reason when the light repair cannot give a
@@ -386,8 +259,16 @@ bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightO
       const int nested = drop_enclosed_shells(out.V, out.F);
       if (nested) notes.push_back("dropped " + plural(nested, "enclosed shell", "enclosed shells"));
       int bridges = 0;
-      united = bridge_shells(out.V, out.F, opts.max_bridge_gap_fraction * diag, opts.bridge_radius_fraction * diag,
-                             notes, bridges, fail);
+      auto bridged = bridge_shells(out.V, out.F, opts.max_bridge_gap_fraction * diag, opts.bridge_radius_fraction * diag);
+      united = bridged.ok();
+      if (!united) {
+        fail = bridged.error().message;
+      } else if (bridged->bridges > 0) {
+        out.V = std::move(bridged->V);
+        out.F = std::move(bridged->F);
+        bridges = bridged->bridges;
+        notes.push_back(bridged->note);
+      }
       if (united) weld_rounded(out.V, out.F);
       if (united && !is_watertight_solid(out.V, out.F, &fail)) {
         fail = "after the union by " + how + ": " + fail;
