@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "chimera/rig/embed_skeleton.hpp"
 
+#include "chimera/rig/reduce_template.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -23,136 +25,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 using Vec3 = Eigen::Vector3d;
 
-// ---------------------------------------------------------------------------------------------
-// Medial graph construction.
-
-
-// Walks from end node `e` to the first node of degree != 2 among the live nodes; returns the
-// branch nodes (end first, junction excluded) and its length, or an empty list for a path
-// component (no junction).
-std::pair<std::vector<int>, int> end_branch(const MedialGraph& g, const std::vector<bool>& dead,
-                                            int e, double& length) {
-  std::vector<int> nodes{e};
-  length = 0.0;
-  int prev = -1, cur = e;
-  auto live_degree = [&](int i) {
-    int d = 0;
-    for (int n : g.adj[i]) d += dead[n] ? 0 : 1;
-    return d;
-  };
-  for (;;) {
-    int next = -1;
-    for (int n : g.adj[cur])
-      if (!dead[n] && n != prev) { next = n; break; }
-    if (next < 0) return {{}, -1};
-    length += (g.P.row(next) - g.P.row(cur)).norm();
-    if (live_degree(next) != 2) {
-      if (live_degree(next) == 1) return {{}, -1};  // the whole component is a path
-      return {nodes, next};
-    }
-    nodes.push_back(next);
-    prev = cur;
-    cur = next;
-    if (nodes.size() > g.adj.size()) return {{}, -1};  // a cycle: no end branch
-  }
-}
-
-}  // namespace
-
-MedialGraph medial_graph(const MatrixX3d& V, const MatrixX3i& F, const CurveSkeleton& cs,
-                         const MedialGraphOptions& opts) {
-  MedialGraph g;
-  const Box box = bounding_box(V);
-  g.height = std::max(box.size().y(), 1e-12);
-  const int n0 = cs.num_nodes();
-
-  // Radius: mean distance to the surface points that contracted onto the node, i.e. the size of
-  // the cross-section the node stands for.
-  std::vector<double> rad(n0, -1.0);
-  for (int i = 0; i < n0; ++i) {
-    if (i >= static_cast<int>(cs.vertices.size()) || cs.vertices[i].empty()) continue;
-    double s = 0.0;
-    for (int v : cs.vertices[i])
-      if (v >= 0 && v < cs.surface.rows()) s += (cs.surface.row(v) - cs.P.row(i)).norm();
-    rad[i] = s / static_cast<double>(cs.vertices[i].size());
-  }
-
-  // Unique undirected edges without loops.
-  std::vector<std::pair<int, int>> edges;
-  for (int e = 0; e < cs.E.rows(); ++e) {
-    int a = cs.E(e, 0), b = cs.E(e, 1);
-    if (a == b || a < 0 || b < 0 || a >= n0 || b >= n0) continue;
-    edges.emplace_back(std::min(a, b), std::max(a, b));
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-
-  std::vector<std::vector<int>> adj0(n0);
-  for (auto [a, b] : edges) adj0[a].push_back(b), adj0[b].push_back(a);
-  // Nodes without their own surface points (rare) borrow their neighbours' radius.
-  for (int pass = 0; pass < 3; ++pass)
-    for (int i = 0; i < n0; ++i)
-      if (rad[i] < 0) {
-        double s = 0;
-        int k = 0;
-        for (int n : adj0[i])
-          if (rad[n] >= 0) s += rad[n], ++k;
-        if (k) rad[i] = s / k;
-      }
-  for (double& r : rad)
-    if (r < 0) r = 0.01 * g.height;
-
-  // Subdivide long edges so that every joint can find a candidate near where it belongs.
-  std::vector<Vec3> pts;
-  std::vector<double> radii;
-  for (int i = 0; i < n0; ++i) pts.push_back(cs.P.row(i).transpose()), radii.push_back(rad[i]);
-  std::vector<std::pair<int, int>> sub_edges;
-  const double max_edge = std::max(opts.max_edge * g.height, 1e-12);
-  for (auto [a, b] : edges) {
-    const double len = (cs.P.row(a) - cs.P.row(b)).norm();
-    const int pieces = std::max(1, static_cast<int>(std::ceil(len / max_edge)));
-    int prev = a;
-    for (int k = 1; k < pieces; ++k) {
-      const double t = static_cast<double>(k) / pieces;
-      pts.push_back((1 - t) * cs.P.row(a).transpose() + t * cs.P.row(b).transpose());
-      radii.push_back((1 - t) * rad[a] + t * rad[b]);
-      const int id = static_cast<int>(pts.size()) - 1;
-      sub_edges.emplace_back(prev, id);
-      prev = id;
-    }
-    sub_edges.emplace_back(prev, b);
-  }
-  const int n = static_cast<int>(pts.size());
-  g.P.resize(n, 3);
-  g.radius.resize(n);
-  for (int i = 0; i < n; ++i) g.P.row(i) = pts[i].transpose(), g.radius[i] = radii[i];
-  g.adj.assign(n, {});
-  for (auto [a, b] : sub_edges) g.adj[a].push_back(b), g.adj[b].push_back(a);
-
-  // Prune short end branches (bumps, fingers, ears, toes), a few rounds so that a fork of two
-  // stubs disappears whole; never the branches of a graph that is a single path.
-  g.pruned.assign(n, false);
-  for (int round = 0; round < 3; ++round) {
-    std::vector<int> kill;
-    for (int i = 0; i < n; ++i) {
-      if (g.pruned[i]) continue;
-      int d = 0;
-      for (int m : g.adj[i]) d += g.pruned[m] ? 0 : 1;
-      if (d != 1) continue;
-      double len = 0;
-      auto [nodes, junction] = end_branch(g, g.pruned, i, len);
-      if (nodes.empty() || junction < 0) continue;
-      const double limit = std::max(opts.min_branch * g.height, opts.min_branch_radius * g.radius[junction]);
-      if (len < limit) kill.insert(kill.end(), nodes.begin(), nodes.end());
-    }
-    if (kill.empty()) break;
-    for (int k : kill) g.pruned[k] = true;
-  }
-  return g;
-}
-
-namespace {
-
 // Distance along the ray o + t d (t > 0) to the first triangle hit, or inf.
 double ray_hit(const MatrixX3d& V, const MatrixX3i& F, const Vec3& o, const Vec3& d) {
   double best = kInf;
@@ -171,66 +43,6 @@ int EmbedResult::num_inside() const {
 }
 
 namespace {
-
-// ---------------------------------------------------------------------------------------------
-// The template's reduced skeleton: root, branch joints and ends; the degree-2 joints between
-// them form the chain of each reduced bone.
-
-struct ReducedBone {
-  int parent = -1;          // reduced joint index of the bone's start
-  int child = -1;           // reduced joint index of the bone's end
-  std::vector<int> chain;   // template joints after the start up to the end, in order
-  double length = 0.0;      // template chain length (height 1)
-  Vec3 direction = Vec3::UnitY();  // unit, start to end
-  double tolerance = 0.5;   // radians
-  bool optional = false;
-};
-
-struct Reduced {
-  std::vector<int> joints;      // template joint of each reduced joint; [0] is the root
-  std::vector<int> bone_to;     // reduced joint -> index of the bone ending there (-1 for the root)
-  std::vector<ReducedBone> bones;
-  std::vector<int> mirror;      // reduced joint -> mirror reduced joint
-};
-
-Reduced reduce_template(const SkeletonTemplate& t) {
-  Reduced r;
-  std::vector<int> to_reduced(t.size(), -1);
-  for (int j = 0; j < t.size(); ++j) {
-    const bool keep = t.joints[j].parent < 0 || t.children(j).size() != 1;
-    if (keep) {
-      to_reduced[j] = static_cast<int>(r.joints.size());
-      r.joints.push_back(j);
-    }
-  }
-  r.bone_to.assign(r.joints.size(), -1);
-  for (int rj = 1; rj < static_cast<int>(r.joints.size()); ++rj) {
-    ReducedBone b;
-    b.child = rj;
-    int j = r.joints[rj];
-    std::vector<int> chain{j};
-    int p = t.joints[j].parent;
-    while (to_reduced[p] < 0) chain.push_back(p), p = t.joints[p].parent;
-    std::reverse(chain.begin(), chain.end());
-    b.parent = to_reduced[p];
-    b.chain = chain;
-    int prev = p;
-    for (int c : chain) {
-      b.length += (t.joints[c].position - t.joints[prev].position).norm();
-      b.optional = b.optional || t.joints[c].optional;
-      prev = c;
-    }
-    const Vec3 d = t.joints[j].position - t.joints[p].position;
-    b.direction = d.normalized();
-    b.tolerance = t.joints[j].tolerance_deg * M_PI / 180.0;
-    r.bone_to[rj] = static_cast<int>(r.bones.size());
-    r.bones.push_back(b);
-  }
-  r.mirror.resize(r.joints.size());
-  for (int rj = 0; rj < static_cast<int>(r.joints.size()); ++rj)
-    r.mirror[rj] = to_reduced[t.joints[r.joints[rj]].mirror];
-  return r;
-}
 
 // ---------------------------------------------------------------------------------------------
 // The search graph: live (unpruned) medial-graph nodes with all-pairs shortest paths.
@@ -306,7 +118,7 @@ SearchGraph search_graph(const MedialGraph& g) {
 
 struct Problem {
   const SkeletonTemplate& t;
-  const Reduced& r;
+  const ReducedSkeleton& r;
   const SearchGraph& s;
   const EmbedOptions& o;
   double H;
@@ -719,7 +531,7 @@ Result<EmbedResult> embed_skeleton(const MatrixX3d& V, const MatrixX3i& F, const
   return guard("", [&]() -> EmbedResult {
     const MedialGraph g = medial_graph(V, F, cs, opts.graph);
     const SearchGraph s = search_graph(g);
-    const Reduced r = reduce_template(t);
+    const ReducedSkeleton r = reduce_template(t);
     if (s.n < static_cast<int>(r.joints.size()))
       throw InputError("the curve skeleton is too small to hold the template");
     const Box box = bounding_box(V);
