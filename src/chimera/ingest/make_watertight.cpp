@@ -119,34 +119,13 @@ void weld_rounded(MatrixX3d& V, MatrixX3i& F) {
   F = std::move(m.F);
 }
 
-// Fill holes, orient, unite. Returns false with the reason when the light repair cannot give a
-// valid solid, so that the caller wraps instead.
-bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightOptions& opts, double diag,
-                       double total_area, WatertightReport& rep, Candidate& out, std::string& why) {
-  MatrixX3d V2;
-  MatrixX3i F2;
-  const HoleFilling hf = fill_holes(V, F, opts.fair_holes, V2, F2);
-  rep.holes_filled = hf.holes_filled;
-  rep.holes_unfilled = hf.holes_unfilled;
-  if (hf.split_vertices > 0)
-    rep.steps.push_back("split " + plural(hf.split_vertices, "non-manifold vertex", "non-manifold vertices"));
-  if (hf.holes_filled > 0)
-    rep.steps.push_back("filled " + plural(hf.holes_filled, "hole", "holes") +
-                        (opts.fair_holes ? " (refined, faired)" : " (refined)"));
-  if (hf.holes_unfilled > 0) {
-    why = plural(hf.holes_unfilled, "hole", "holes") + " could not be filled";
-    return false;
-  }
-  const TopologyReport t = analyze_topology(F2, static_cast<int>(V2.rows()));
-  if (!t.closed() || !t.manifold() || !t.oriented()) {
-    why = "filling left " + std::to_string(t.boundary_edges) + " border, " + std::to_string(t.nonmanifold_edges) +
-          " non-manifold edges and " + std::to_string(t.nonmanifold_vertices) + " non-manifold vertices";
-    return false;
-  }
-
-  // Orient every closed part outwards on its own: the union treats each as a solid. Splitting
-  // non-manifold edges can leave flat slivers (two faces back to back); small ones go.
-  auto parts = component_faces(F2, static_cast<int>(V2.rows()));
+// Every closed part of the filled surface (V2, F2) turned outward on its own, for the union
+// treats each as a solid; flat slivers (two faces back to back, left by splitting non-manifold
+// edges) smaller than min_component_area_fraction dropped. `parts` gets each part's faces.
+// False, with the reason, for a part that encloses no volume; an error when nothing does.
+bool orient_parts_outward(MatrixX3d& V2, MatrixX3i& F2, double diag, double total_area, const WatertightOptions& opts,
+                          WatertightReport& rep, std::vector<std::vector<int>>& parts, std::string& why) {
+  parts = component_faces(F2, static_cast<int>(V2.rows()));
   const double tiny_volume = 1e-9 * diag * diag * diag;
   if (std::abs(signed_volume(V2, F2)) <= tiny_volume && std::all_of(parts.begin(), parts.end(), [&](const auto& p) {
         return std::abs(volume_of(V2, F2, p)) <= tiny_volume;
@@ -183,6 +162,36 @@ bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightO
     rep.orientation_fixed = true;
     rep.steps.push_back("reversed " + plural(flipped, "inside-out part", "inside-out parts"));
   }
+  return true;
+}
+
+// Fill holes, orient, unite. Returns false with the reason when the light repair cannot give a
+// valid solid, so that the caller wraps instead.
+bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightOptions& opts, double diag,
+                       double total_area, WatertightReport& rep, Candidate& out, std::string& why) {
+  MatrixX3d V2;
+  MatrixX3i F2;
+  const HoleFilling hf = fill_holes(V, F, opts.fair_holes, V2, F2);
+  rep.holes_filled = hf.holes_filled;
+  rep.holes_unfilled = hf.holes_unfilled;
+  if (hf.split_vertices > 0)
+    rep.steps.push_back("split " + plural(hf.split_vertices, "non-manifold vertex", "non-manifold vertices"));
+  if (hf.holes_filled > 0)
+    rep.steps.push_back("filled " + plural(hf.holes_filled, "hole", "holes") +
+                        (opts.fair_holes ? " (refined, faired)" : " (refined)"));
+  if (hf.holes_unfilled > 0) {
+    why = plural(hf.holes_unfilled, "hole", "holes") + " could not be filled";
+    return false;
+  }
+  const TopologyReport t = analyze_topology(F2, static_cast<int>(V2.rows()));
+  if (!t.closed() || !t.manifold() || !t.oriented()) {
+    why = "filling left " + std::to_string(t.boundary_edges) + " border, " + std::to_string(t.nonmanifold_edges) +
+          " non-manifold edges and " + std::to_string(t.nonmanifold_vertices) + " non-manifold vertices";
+    return false;
+  }
+
+  std::vector<std::vector<int>> parts;
+  if (!orient_parts_outward(V2, F2, diag, total_area, opts, rep, parts, why)) return false;
 
   // Pairs inside one part make it unusable as a boolean operand; pairs across parts are what
   // the union resolves.
@@ -384,6 +393,84 @@ bool repair_by_wrapping(const MatrixX3d& V, const MatrixX3i& F, const Watertight
   return true;
 }
 
+// A closed piece's self-intersections mended locally (kept is that piece, outward): each cluster
+// cut out and refilled on its own, else CGAL's local repair, slower and coarser. Returns false
+// when neither gives a watertight solid of the input's genus (the reason in `why`).
+bool mend_self_intersections(const Mesh& kept, const WatertightOptions& opts,
+                             const std::vector<std::pair<int, int>>& pairs_before, const TopologyReport& before,
+                             WatertightReport& rep, Candidate& result, std::string& why) {
+  bool ok = false;
+  // Cut out and refill each cluster on its own (flipping kept the face order, so the
+  // pairs still apply); CGAL's local repair is the fallback, slower and coarser.
+  result.V = kept.V;
+  result.F = kept.F;
+  RefillReport refilled;
+  ok = refill_self_intersections(result.V, result.F, opts.refill, &refilled, &pairs_before) &&
+       analyze_topology(result.F, static_cast<int>(result.V.rows())).genus == before.genus &&
+       is_watertight_solid(result.V, result.F, &why);
+  if (ok) {
+    int rings = 0;
+    for (const auto& c : refilled.clusters) rings = std::max(rings, c.rings);
+    char buf[240];
+    std::snprintf(buf, sizeof buf,
+                  "removed %d self-intersecting face pairs in %d clusters by cutting out and refilling "
+                  "their surroundings (at most %d rings): %d faces out, %d in, %.1f%% of the vertices kept",
+                  rep.self_intersections_before, static_cast<int>(refilled.clusters.size()), rings,
+                  refilled.faces_removed, refilled.faces_added,
+                  100.0 * refilled.vertices_kept / std::max(1, before.vertices));
+    rep.steps.push_back(buf);
+  } else {
+    rep.steps.push_back("could not refill the self-intersecting regions (" +
+                        plural(refilled.pairs_left, "pair", "pairs") + " left)");
+    result.V = kept.V;
+    result.F = kept.F;
+    ok = remove_self_intersections_locally(result.V, result.F) && is_watertight_solid(result.V, result.F, &why);
+    if (ok)
+      rep.steps.push_back("removed " + plural(rep.self_intersections_before, "self-intersecting face pair",
+                                              "self-intersecting face pairs") +
+                          " by local remeshing");
+    else
+      rep.steps.push_back("could not remove the self-intersections locally");
+  }
+  return ok;
+}
+
+// Carries UVs, normals, colours, materials and (when kept_weights is given) the skin weights from
+// the kept input onto the repaired surface `mesh` by closest point, blending the weights where
+// the repair joined pieces skinned apart; the steps and distances go into rep.
+SkinWeights carry_attributes(const Mesh& kept, const SkinWeights* kept_weights, const WatertightOptions& opts, Mesh& mesh,
+                             WatertightReport& rep) {
+  const ClosestPointIndex index(kept.V, kept.F);
+  transfer_surface_attributes(kept, index, mesh);
+  rep.uv_transferred = kept.has_uv();
+  if (kept.has_uv())
+    rep.steps.push_back(rep.wrap_used ? "re-derived UVs on the new surface by closest point"
+                                      : "carried UVs over by closest point (unchanged on kept faces)");
+  for (int v = 0; v < mesh.V.rows(); ++v)
+    rep.max_weight_transfer_distance =
+        std::max(rep.max_weight_transfer_distance, std::sqrt(index.closest(mesh.V.row(v).transpose()).squared_distance));
+  SkinWeights weights;
+  if (kept_weights) {
+    weights = transfer_weights(index, kept.F, *kept_weights, kept.V, mesh.V);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "carried skin weights over by closest point (farthest %.3g)",
+                  rep.max_weight_transfer_distance);
+    rep.steps.push_back(buf);
+    BlendedWeights blended = blend_junction_weights(index, kept.V, kept.F, mesh.V, mesh.F, weights, opts.junction_blend);
+    rep.weight_junction_edges = blended.junction_edges;
+    rep.weight_blended_vertices = blended.blended_vertices;
+    if (blended.blended_vertices > 0) {
+      weights = std::move(blended.weights);
+      std::snprintf(buf, sizeof buf, "blended the weights of %d vertices around %d edges joining pieces skinned apart",
+                    blended.blended_vertices, blended.junction_edges);
+      rep.steps.push_back(buf);
+    }
+    if (auto e = validate_weights(weights, 1e-9); !e.empty())
+      throw std::runtime_error("weight transfer failed: " + e);
+  }
+  return weights;
+}
+
 }  // namespace
 
 bool is_watertight_solid(const MatrixX3d& V, const MatrixX3i& F, std::string* why) {
@@ -514,38 +601,7 @@ Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions
       kept = src;
       if (rep.volume_before < 0) flip_faces(kept);
       if (rep.self_intersections_before <= opts.max_local_repair_pairs) {
-        // Cut out and refill each cluster on its own (flipping kept the face order, so the
-        // pairs still apply); CGAL's local repair is the fallback, slower and coarser.
-        result.V = kept.V;
-        result.F = kept.F;
-        RefillReport refilled;
-        ok = refill_self_intersections(result.V, result.F, opts.refill, &refilled, &pairs_before) &&
-             analyze_topology(result.F, static_cast<int>(result.V.rows())).genus == before.genus &&
-             is_watertight_solid(result.V, result.F, &why);
-        if (ok) {
-          int rings = 0;
-          for (const auto& c : refilled.clusters) rings = std::max(rings, c.rings);
-          char buf[240];
-          std::snprintf(buf, sizeof buf,
-                        "removed %d self-intersecting face pairs in %d clusters by cutting out and refilling "
-                        "their surroundings (at most %d rings): %d faces out, %d in, %.1f%% of the vertices kept",
-                        rep.self_intersections_before, static_cast<int>(refilled.clusters.size()), rings,
-                        refilled.faces_removed, refilled.faces_added,
-                        100.0 * refilled.vertices_kept / std::max(1, before.vertices));
-          rep.steps.push_back(buf);
-        } else {
-          rep.steps.push_back("could not refill the self-intersecting regions (" +
-                              plural(refilled.pairs_left, "pair", "pairs") + " left)");
-          result.V = kept.V;
-          result.F = kept.F;
-          ok = remove_self_intersections_locally(result.V, result.F) && is_watertight_solid(result.V, result.F, &why);
-          if (ok)
-            rep.steps.push_back("removed " + plural(rep.self_intersections_before, "self-intersecting face pair",
-                                                    "self-intersecting face pairs") +
-                                " by local remeshing");
-          else
-            rep.steps.push_back("could not remove the self-intersections locally");
-        }
+        ok = mend_self_intersections(kept, opts, pairs_before, before, rep, result, why);
         if (ok) rep.self_intersections_removed = rep.self_intersections_before;
       }
       if (!ok && opts.keep_closed_self_intersecting)
@@ -600,37 +656,10 @@ Result<WatertightReport> make_watertight(RiggedModel& m, const WatertightOptions
     }
 
     // Carry everything over from the kept part of the input.
-    const ClosestPointIndex index(kept.V, kept.F);
     Mesh mesh;
     mesh.V = std::move(result.V);
     mesh.F = std::move(result.F);
-    transfer_surface_attributes(kept, index, mesh);
-    rep.uv_transferred = kept.has_uv();
-    if (kept.has_uv())
-      rep.steps.push_back(rep.wrap_used ? "re-derived UVs on the new surface by closest point"
-                                        : "carried UVs over by closest point (unchanged on kept faces)");
-    for (int v = 0; v < mesh.V.rows(); ++v)
-      rep.max_weight_transfer_distance =
-          std::max(rep.max_weight_transfer_distance, std::sqrt(index.closest(mesh.V.row(v).transpose()).squared_distance));
-    SkinWeights weights;
-    if (m.rigged()) {
-      weights = transfer_weights(index, kept.F, w.weights, kept.V, mesh.V);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "carried skin weights over by closest point (farthest %.3g)",
-                    rep.max_weight_transfer_distance);
-      rep.steps.push_back(buf);
-      BlendedWeights blended = blend_junction_weights(index, kept.V, kept.F, mesh.V, mesh.F, weights, opts.junction_blend);
-      rep.weight_junction_edges = blended.junction_edges;
-      rep.weight_blended_vertices = blended.blended_vertices;
-      if (blended.blended_vertices > 0) {
-        weights = std::move(blended.weights);
-        std::snprintf(buf, sizeof buf, "blended the weights of %d vertices around %d edges joining pieces skinned apart",
-                      blended.blended_vertices, blended.junction_edges);
-        rep.steps.push_back(buf);
-      }
-      if (auto e = validate_weights(weights, 1e-9); !e.empty())
-        throw std::runtime_error("weight transfer failed: " + e);
-    }
+    SkinWeights weights = carry_attributes(kept, m.rigged() ? &w.weights : nullptr, opts, mesh, rep);
     if (auto e = validate_mesh(mesh); !e.empty()) throw std::runtime_error("repaired mesh is invalid: " + e);
     commit(std::move(mesh), std::move(weights));
     return rep;

@@ -128,6 +128,24 @@ Part part_subtree(const RiggedModel& m, int p) {
 
 namespace {
 
+// The seam joins the merged part (parts[top] of M), whose loop becomes main's side of it: the
+// parts still partition the surface along simple loops, ready for the next exchange.
+void join_seam_to_part(RiggedModel& M, int top, const SurfaceMerge& surface, const std::vector<int>& part_loop) {
+  if (top >= static_cast<int>(M.meta.parts.size())) return;
+  Part& p = M.meta.parts[top];
+  p.faces.insert(p.faces.end(), surface.seam_faces.begin(), surface.seam_faces.end());
+  std::vector<int> mapped;
+  for (int v : part_loop) mapped.push_back(surface.part_to_merged[v]);
+  const std::vector<int> key = sorted(mapped);
+  p.boundary_loops.erase(std::remove_if(p.boundary_loops.begin(), p.boundary_loops.end(),
+                                        [&](const std::vector<int>& l) { return sorted(l) == key; }),
+                         p.boundary_loops.end());
+  std::vector<int> own;
+  for (int v : surface.main_loop) own.push_back(surface.main_to_merged[v]);
+  std::reverse(own.begin(), own.end());
+  p.boundary_loops.insert(p.boundary_loops.begin(), std::move(own));
+}
+
 // The outward normal at a sided insert's site, made the mirror image of the other side's: the
 // hit face's normal averaged with the mirrored normal of the face the mirrored ray hits on main
 // (before either side was inserted). Only for a pair inserted in one call: a side inserted
@@ -143,6 +161,41 @@ Eigen::Vector3d mirror_consistent_normal(const RiggedModel& main, const Eigen::V
   if (!other) return normal;
   const Eigen::Vector3d n = normal + other->normal.cwiseProduct(flip);
   return n.norm() > 1e-9 ? Eigen::Vector3d(n.normalized()) : normal;
+}
+
+// Where a part inserted at joint `at` of `current` attaches: sideways for a sided part, by its
+// own side (+X is the character's left), otherwise the way the part left its donor's body (the
+// frames being shared); a pair's two sites get mirror-image normals.
+Result<AttachSite> insert_site(const RiggedModel& main, const RiggedModel& current, int at, const std::string& side,
+                               const Eigen::Vector3d& part_normal, bool pair) {
+  Eigen::Vector3d dir = part_normal;
+  if (side == ".L") dir = Eigen::Vector3d::UnitX();
+  if (side == ".R") dir = -Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d origin = joint_position(current.skeleton, at);
+  auto s = attach_site(current.mesh, origin, dir);
+  if (!s) return s.error();
+  if (pair) s->normal = mirror_consistent_normal(main, origin, dir, s->normal);
+  return s;
+}
+
+// The user's move (PartMergeOptions::user_scale, user_euler_deg, user_translation) after the
+// automatic placement, about the placed loop's centroid, mirrored for a right-side part.
+Similarity with_user_move(const PartMergeOptions& opts, const std::string& side, const LoopFrame& part_frame,
+                          const Similarity& placement) {
+  Eigen::Vector3d euler = opts.user_euler_deg, t = opts.user_translation;
+  if (side == ".R") {
+    euler.y() = -euler.y();
+    euler.z() = -euler.z();
+    t.x() = -t.x();
+  }
+  return user_similarity(opts.user_scale, euler, t, placement(part_frame.centroid)) * placement;
+}
+
+// Whether the parts include a left (.L) and a right (.R) one.
+bool has_both_sides(const std::vector<Part>& parts) {
+  bool left = false, right = false;
+  for (const Part& p : parts) left |= side_of(p.label) == ".L", right |= side_of(p.label) == ".R";
+  return left && right;
 }
 
 }  // namespace
@@ -166,9 +219,7 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
   std::vector<Part> donor_tops;
   for (int d : donor_parts) donor_tops.push_back(donor.meta.parts[d]);
   // Both sides in one call (a family): their sites are made mirror images of each other.
-  bool has_left = false, has_right = false;
-  for (const Part& p : donor_tops) has_left |= side_of(p.label) == ".L", has_right |= side_of(p.label) == ".R";
-  const bool pair = has_left && has_right;
+  const bool pair = has_both_sides(donor_tops);
 
   for (size_t k = 0; k < donor_parts.size(); ++k) {
     PartMergeStep step;
@@ -239,31 +290,15 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
         return bad_input(mf, "no joint named '" + opts.at_joint + "' (joints: " + names + ")");
       }
       step.at_joint = opts.at_joint;
-      // Sideways for a sided part, by its own side (+X is the character's left); otherwise the way
-      // the part left its donor's body, the frames being shared.
-      Eigen::Vector3d dir = part_frame.normal;
-      if (side == ".L") dir = Eigen::Vector3d::UnitX();
-      if (side == ".R") dir = -Eigen::Vector3d::UnitX();
-      const Eigen::Vector3d origin = joint_position(current.skeleton, at);
-      auto s = attach_site(current.mesh, origin, dir);
+      auto s = insert_site(main, current, at, side, part_frame.normal, pair);
       if (!s) return with_file(s.error(), mf);
       site = *s;
-      if (pair) site.normal = mirror_consistent_normal(main, origin, dir, site.normal);
       // Against the original main, so both sides of a pair get the same scale.
       const double ds = body_size(donor.mesh), ms = body_size(main.mesh);
       const double scale = opts.scale_to_body && ds > 0 && ms > 0 ? ms / ds : 1.0;
       placement = place_at_site(part_frame, site, scale, opts.lift);
     }
-    // The user's move, mirrored for the right side.
-    {
-      Eigen::Vector3d euler = opts.user_euler_deg, t = opts.user_translation;
-      if (side == ".R") {
-        euler.y() = -euler.y();
-        euler.z() = -euler.z();
-        t.x() = -t.x();
-      }
-      placement = user_similarity(opts.user_scale, euler, t, placement(part_frame.centroid)) * placement;
-    }
+    placement = with_user_move(opts, side, part_frame, placement);
     transform_model(piece, placement.s, placement.R, placement.t);
     step.placement = placement;
     step.place_ms = ms_since(t0);
@@ -307,24 +342,8 @@ Result<PartMergeResult> merge_part(const RiggedModel& main, const RiggedModel& d
     if (r.skeleton.attach_joint >= 0) step.attach_joint = r.model.skeleton.joints[r.skeleton.attach_joint].name;
     step.split_bone = r.skeleton.inserted_joint >= 0;
 
-    // The seam joins the merged part, whose loop becomes main's side of it: the parts still
-    // partition the surface along simple loops, ready for the next exchange.
     RiggedModel& M = r.model;
-    const int top = static_cast<int>(rest.meta.parts.size());
-    if (top < static_cast<int>(M.meta.parts.size())) {
-      Part& p = M.meta.parts[top];
-      p.faces.insert(p.faces.end(), r.surface.seam_faces.begin(), r.surface.seam_faces.end());
-      std::vector<int> mapped;
-      for (int v : part_loop) mapped.push_back(r.surface.part_to_merged[v]);
-      const std::vector<int> key = sorted(mapped);
-      p.boundary_loops.erase(std::remove_if(p.boundary_loops.begin(), p.boundary_loops.end(),
-                                            [&](const std::vector<int>& l) { return sorted(l) == key; }),
-                             p.boundary_loops.end());
-      std::vector<int> own;
-      for (int v : r.surface.main_loop) own.push_back(r.surface.main_to_merged[v]);
-      std::reverse(own.begin(), own.end());
-      p.boundary_loops.insert(p.boundary_loops.begin(), std::move(own));
-    }
+    join_seam_to_part(M, static_cast<int>(rest.meta.parts.size()), r.surface, part_loop);
     current = std::move(M);
     out.steps.push_back(std::move(step));
   }
