@@ -30,6 +30,39 @@ Vector3d snap_to_axis(const Vector3d& v, double max_deg, bool* snapped) {
   return v;
 }
 
+// Up refined by the sole plane: the lowest vertices along up (those on a leg), when they spread
+// in two directions, give the floor's normal; kept when within sole_max_tilt_deg of the legs' up
+// and orthogonal to left. Twice, the second from the first's answer. True when up was changed.
+bool sole_plane_up(const MatrixX3d& V, const std::vector<char>& on_leg, const Vector3d& legs_up, const Vector3d& left,
+                   const FrameOptions& o, Vector3d& up) {
+  bool found = false;
+  for (int iter = 0; iter < 2 && V.rows() >= 3; ++iter) {
+    const Eigen::VectorXd h = V * up;
+    const double lo = h.minCoeff(), height = h.maxCoeff() - lo;
+    std::vector<Vector3d> pts;
+    for (int v = 0; v < V.rows(); ++v)
+      if (h[v] <= lo + o.sole_band * height && on_leg[v]) pts.push_back(V.row(v).transpose());
+    if (pts.size() < 3) break;
+    Vector3d c = Vector3d::Zero();
+    for (const auto& p : pts) c += p;
+    c /= pts.size();
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) C += (p - c) * (p - c).transpose();
+    C /= pts.size();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    if (std::sqrt(std::max(0.0, es.eigenvalues()[1])) < o.sole_min_spread * height) break;
+    Vector3d n = es.eigenvectors().col(0);
+    if (n.dot(legs_up) < 0) n = -n;
+    n -= n.dot(left) * left;
+    if (n.norm() < 1e-9) break;
+    n.normalize();
+    if (n.dot(legs_up) < std::cos(o.sole_max_tilt_deg * M_PI / 180.0)) break;
+    up = n;
+    found = true;
+  }
+  return found;
+}
+
 }  // namespace
 
 Result<FrameReport> skeleton_frame(const RiggedModel& m, const FrameOptions& o) {
@@ -119,30 +152,7 @@ Result<FrameReport> skeleton_frame(const RiggedModel& m, const FrameOptions& o) 
         if (it.value() > bw) bw = it.value(), best = static_cast<int>(it.col());
       on_leg[v] = best >= 0 && is_leg_joint[best];
     }
-  for (int iter = 0; iter < 2 && V.rows() >= 3; ++iter) {
-    const Eigen::VectorXd h = V * up;
-    const double lo = h.minCoeff(), height = h.maxCoeff() - lo;
-    std::vector<Vector3d> pts;
-    for (int v = 0; v < V.rows(); ++v)
-      if (h[v] <= lo + o.sole_band * height && on_leg[v]) pts.push_back(V.row(v).transpose());
-    if (pts.size() < 3) break;
-    Vector3d c = Vector3d::Zero();
-    for (const auto& p : pts) c += p;
-    c /= pts.size();
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (const auto& p : pts) C += (p - c) * (p - c).transpose();
-    C /= pts.size();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    if (std::sqrt(std::max(0.0, es.eigenvalues()[1])) < o.sole_min_spread * height) break;
-    Vector3d n = es.eigenvectors().col(0);
-    if (n.dot(legs_up) < 0) n = -n;
-    n -= n.dot(left) * left;
-    if (n.norm() < 1e-9) break;
-    n.normalize();
-    if (n.dot(legs_up) < std::cos(o.sole_max_tilt_deg * M_PI / 180.0)) break;
-    up = n;
-    f.sole_plane = true;
-  }
+  if (sole_plane_up(V, on_leg, legs_up, left, o, up)) f.sole_plane = true;
   if (o.snap_degrees > 0) {
     bool snapped = false;
     const Vector3d su = snap_to_axis(up, o.snap_degrees, &snapped);

@@ -410,6 +410,48 @@ SkinWeights sub_weights(const SkinWeights& W, const std::vector<int>& vertices, 
 
 }  // namespace
 
+namespace {
+
+// Which joints a cut removed (the part's subtree) and where each lands on its side.
+struct JointSplit {
+  const std::vector<char>& removed;   // #J: in the part
+  const std::vector<char>& new_root;  // #J: a part joint whose parent stayed with the rest
+  const std::vector<int>& rest_j;     // #J: index in the rest's skeleton, -1 in the part
+  const std::vector<int>& part_j;     // #J: index in the part's skeleton, -1 in the rest
+  const std::vector<Eigen::Matrix4d>& rest_global;  // #J rest global transforms of s
+};
+
+// A clip of skeleton s split into the rest's channels (rc) and the part's (pc); a new root's keys,
+// relative to the parent it lost, are composed with that parent's rest global transform.
+void split_clip_channels(const Skeleton& s, const JointSplit& js, const Clip& c, Clip& rc, Clip& pc) {
+  rc = Clip{c.name, {}};
+  pc = Clip{c.name, {}};
+  for (const JointAnimation& ch : c.channels) {
+    if (ch.joint < 0 || ch.joint >= s.size()) continue;
+    JointAnimation a = ch;
+    if (!js.removed[ch.joint]) {
+      a.joint = js.rest_j[ch.joint];
+      rc.channels.push_back(std::move(a));
+      continue;
+    }
+    a.joint = js.part_j[ch.joint];
+    if (js.new_root[ch.joint]) {
+      // Keys were relative to the lost parent: compose with its rest global transform.
+      const Eigen::Matrix4d G = js.rest_global[s.joints[ch.joint].parent];
+      const Trs g = Trs::from_matrix(G);
+      for (auto& v : a.translation.values) v = (G * v.homogeneous()).head<3>();
+      if (a.translation.interpolation == Interpolation::CubicSpline)
+        for (size_t i = 0; i < a.translation.values.size(); ++i)
+          if (i % 3 != 1) a.translation.values[i] = G.block<3, 3>(0, 0) * ch.translation.values[i];
+      for (auto& q : a.rotation.values) q = g.r * q;
+      for (auto& s : a.scale.values) s = s.cwiseProduct(g.s);
+    }
+    pc.channels.push_back(std::move(a));
+  }
+}
+
+}  // namespace
+
 Result<RemovedPart> remove_part(const RiggedModel& m, const Part& p) {
   const int nf = m.mesh.num_faces(), nv = m.mesh.num_vertices(), nj = m.skeleton.size();
   if (p.faces.empty()) return bad_input("", "remove part '" + p.label + "': the part has no faces");
@@ -526,32 +568,8 @@ Result<RemovedPart> remove_part(const RiggedModel& m, const Part& p) {
   }
 
   // Each clip splits into the rest's channels and the part's.
-  auto split_clip = [&](const Clip& c, Clip& rc, Clip& pc) {
-    rc = Clip{c.name, {}};
-    pc = Clip{c.name, {}};
-    for (const JointAnimation& ch : c.channels) {
-      if (ch.joint < 0 || ch.joint >= nj) continue;
-      JointAnimation a = ch;
-      if (!removed[ch.joint]) {
-        a.joint = rest_j[ch.joint];
-        rc.channels.push_back(std::move(a));
-        continue;
-      }
-      a.joint = part_j[ch.joint];
-      if (new_root[ch.joint]) {
-        // Keys were relative to the lost parent: compose with its rest global transform.
-        const Eigen::Matrix4d G = rest_global[m.skeleton.joints[ch.joint].parent];
-        const Trs g = Trs::from_matrix(G);
-        for (auto& v : a.translation.values) v = (G * v.homogeneous()).head<3>();
-        if (a.translation.interpolation == Interpolation::CubicSpline)
-          for (size_t i = 0; i < a.translation.values.size(); ++i)
-            if (i % 3 != 1) a.translation.values[i] = G.block<3, 3>(0, 0) * ch.translation.values[i];
-        for (auto& q : a.rotation.values) q = g.r * q;
-        for (auto& s : a.scale.values) s = s.cwiseProduct(g.s);
-      }
-      pc.channels.push_back(std::move(a));
-    }
-  };
+  const JointSplit js{removed, new_root, rest_j, part_j, rest_global};
+  auto split_clip = [&](const Clip& c, Clip& rc, Clip& pc) { split_clip_channels(m.skeleton, js, c, rc, pc); };
   for (const Clip& c : m.clips) {
     Clip rc, pc;
     split_clip(c, rc, pc);
