@@ -355,6 +355,84 @@ std::vector<Chain> chains_of(const Tree& t, const std::vector<JointKind>& part, 
   return out;
 }
 
+// The skeleton as a tree with rest positions.
+Tree joint_tree(const Skeleton& s) {
+  Tree t;
+  t.n = s.size();
+  t.parent.resize(t.n);
+  t.kids.resize(t.n);
+  const auto G = rest_global_transforms(s);
+  for (int j = 0; j < t.n; ++j) {
+    t.parent[j] = s.joints[j].parent;
+    if (t.parent[j] >= 0) t.kids[t.parent[j]].push_back(j);
+    t.P.push_back(G[j].block<3, 1>(0, 3));
+  }
+  return t;
+}
+
+// Where each joint's skin is: the weighted centroid of its vertices (its own position without).
+std::vector<Vector3d> skin_centroids(const Tree& t, const MatrixX3d& V, const SkinWeights& W) {
+  std::vector<Vector3d> skin_at = t.P;
+  if (W.size() == 0) return skin_at;
+  std::vector<Vector3d> sum(t.n, Vector3d::Zero());
+  std::vector<double> wsum(t.n, 0.0);
+  for (int v = 0; v < W.outerSize(); ++v)
+    for (SkinWeights::InnerIterator it(W, v); it; ++it)
+      sum[it.col()] += it.value() * V.row(v).transpose(), wsum[it.col()] += it.value();
+  for (int j = 0; j < t.n; ++j)
+    if (wsum[j] > 1e-9) skin_at[j] = sum[j] / wsum[j];
+  return skin_at;
+}
+
+// Left from the names: per named part, the mean of its L joints minus that of its R joints (not
+// pairs by name: the Fox numbers every node, "b_LeftLeg01_015" vs "b_RightLeg01_019"), summed;
+// mid: the mean of those pairs' midpoints. Zero when no part has both sides.
+void names_left_axis(const Tree& t, const std::vector<JointNameInfo>& names, Vector3d& left, Vector3d& mid) {
+  left.setZero();
+  mid.setZero();
+  int pairs = 0;
+  std::map<JointKind, std::pair<Vector3d, int>> sum[2];
+  for (int j = 0; j < t.n; ++j) {
+    if (!names[j].side || names[j].part == JointKind::None) continue;
+    auto& e = sum[names[j].side == 'L' ? 0 : 1][names[j].part];
+    if (e.second == 0) e.first.setZero();
+    e.first += t.P[j];
+    ++e.second;
+  }
+  for (const auto& [k, l] : sum[0])
+    if (auto it = sum[1].find(k); it != sum[1].end()) {
+      const Vector3d ml = l.first / l.second, mr = it->second.first / it->second.second;
+      left += ml - mr;
+      mid += 0.5 * (ml + mr);
+      ++pairs;
+    }
+  if (pairs > 0) mid /= pairs;
+}
+
+// Arms that reach down to the feet are front legs: whether the lowest arm joint lies within a
+// quarter of the mean leg length of the lowest leg joint, along up (from the legs' feet to their
+// roots). H: the skeleton's extent.
+bool arms_reach_the_ground(const Tree& t, const std::vector<JointKind>& part, const std::vector<char>& side, double H) {
+  const auto legs = chains_of(t, part, side, JointKind::Leg);
+  const auto arms = chains_of(t, part, side, JointKind::Arm);
+  Vector3d up = Vector3d::Zero();
+  for (const auto& ch : legs) {
+    int far = ch.root;
+    for (int k : ch.joints)
+      if ((t.P[k] - t.P[ch.root]).norm() > (t.P[far] - t.P[ch.root]).norm()) far = k;
+    up += t.P[ch.root] - t.P[far];
+  }
+  if (!(up.norm() > 1e-9 * H)) return false;
+  const double leg_len = up.norm() / legs.size();
+  up.normalize();
+  double floor = std::numeric_limits<double>::infinity(), arm_low = floor;
+  for (const auto& ch : legs)
+    for (int k : ch.joints) floor = std::min(floor, t.P[k].dot(up));
+  for (const auto& ch : arms)
+    for (int k : ch.joints) arm_low = std::min(arm_low, t.P[k].dot(up));
+  return arm_low - floor < 0.25 * leg_len;
+}
+
 }  // namespace
 
 std::string label_part(const std::string& label) {
@@ -395,58 +473,19 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
     return bad_input("", "skin weights are " + std::to_string(W.rows()) + " by " + std::to_string(W.cols()) +
                              " for " + std::to_string(V.rows()) + " vertices and " + std::to_string(s.size()) + " joints");
   return guard("", [&]() -> LabelReport {
-    Tree t;
-    t.n = s.size();
-    t.parent.resize(t.n);
-    t.kids.resize(t.n);
-    const auto G = rest_global_transforms(s);
-    for (int j = 0; j < t.n; ++j) {
-      t.parent[j] = s.joints[j].parent;
-      if (t.parent[j] >= 0) t.kids[t.parent[j]].push_back(j);
-      t.P.push_back(G[j].block<3, 1>(0, 3));
-    }
+    const Tree t = joint_tree(s);
     Vector3d lo = t.P[0], hi = t.P[0];
     for (const auto& p : t.P) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
     const double H = std::max((hi - lo).maxCoeff(), 1e-12);
 
-    // Where a joint's skin is: the weighted centroid of its vertices (its own position without).
-    std::vector<Vector3d> skin_at = t.P;
-    if (W.size() > 0) {
-      std::vector<Vector3d> sum(t.n, Vector3d::Zero());
-      std::vector<double> wsum(t.n, 0.0);
-      for (int v = 0; v < W.outerSize(); ++v)
-        for (SkinWeights::InnerIterator it(W, v); it; ++it)
-          sum[it.col()] += it.value() * V.row(v).transpose(), wsum[it.col()] += it.value();
-      for (int j = 0; j < t.n; ++j)
-        if (wsum[j] > 1e-9) skin_at[j] = sum[j] / wsum[j];
-    }
+    const std::vector<Vector3d> skin_at = skin_centroids(t, V, W);
 
     std::vector<JointNameInfo> names;
     for (const auto& j : s.joints) names.push_back(parse_joint_name(j.name));
     const Geometric geo = label_geometry(t, V, o);
 
-    // Left from the names: per named part, the mean of its L joints minus that of its R joints
-    // (not pairs by name: the Fox numbers every node, "b_LeftLeg01_015" vs "b_RightLeg01_019").
     Vector3d names_left = Vector3d::Zero(), names_mid = Vector3d::Zero();
-    int name_pairs = 0;
-    {
-      std::map<JointKind, std::pair<Vector3d, int>> sum[2];
-      for (int j = 0; j < t.n; ++j) {
-        if (!names[j].side || names[j].part == JointKind::None) continue;
-        auto& e = sum[names[j].side == 'L' ? 0 : 1][names[j].part];
-        if (e.second == 0) e.first.setZero();
-        e.first += t.P[j];
-        ++e.second;
-      }
-      for (const auto& [k, l] : sum[0])
-        if (auto it = sum[1].find(k); it != sum[1].end()) {
-          const Vector3d ml = l.first / l.second, mr = it->second.first / it->second.second;
-          names_left += ml - mr;
-          names_mid += 0.5 * (ml + mr);
-          ++name_pairs;
-        }
-      if (name_pairs > 0) names_mid /= name_pairs;
-    }
+    names_left_axis(t, names, names_left, names_mid);
     Vector3d side_axis = Vector3d::Zero(), side_origin = Vector3d::Zero();
     if (names_left.norm() > 1e-9 * H) side_axis = names_left.normalized(), side_origin = names_mid;
     else if (geo.ok) side_axis = geo.left, side_origin = t.P[0];
@@ -510,28 +549,9 @@ Result<LabelReport> label_joints(Skeleton& s, CharacterClass cls, const MatrixX3
       if (named_fore_hind) {
         c = CharacterClass::Quadruped;
       } else if (named_leg && named_arm) {
-        // Arms that reach down to the feet are front legs.
-        const auto legs = chains_of(t, part, side, JointKind::Leg);
-        const auto arms = chains_of(t, part, side, JointKind::Arm);
-        Vector3d up = Vector3d::Zero();
-        for (const auto& ch : legs) {
-          int far = ch.root;
-          for (int k : ch.joints)
-            if ((t.P[k] - t.P[ch.root]).norm() > (t.P[far] - t.P[ch.root]).norm()) far = k;
-          up += t.P[ch.root] - t.P[far];
-        }
-        bool arms_on_ground = false;
-        if (up.norm() > 1e-9 * H) {
-          const double leg_len = up.norm() / legs.size();
-          up.normalize();
-          double floor = std::numeric_limits<double>::infinity(), arm_low = floor;
-          for (const auto& ch : legs)
-            for (int k : ch.joints) floor = std::min(floor, t.P[k].dot(up));
-          for (const auto& ch : arms)
-            for (int k : ch.joints) arm_low = std::min(arm_low, t.P[k].dot(up));
-          arms_on_ground = arm_low - floor < 0.25 * leg_len;
-        }
-        c = arms_on_ground ? CharacterClass::Quadruped : named_wing ? CharacterClass::Bird : CharacterClass::Humanoid;
+        c = arms_reach_the_ground(t, part, side, H) ? CharacterClass::Quadruped
+            : named_wing                             ? CharacterClass::Bird
+                                                     : CharacterClass::Humanoid;
       } else if (named_wing && named_leg) {
         c = CharacterClass::Bird;
       } else if (geo.ok) {
