@@ -417,6 +417,40 @@ struct PartInfo {
   std::vector<std::vector<int>> loops;
 };
 
+// Parts from the labels: a joint whose label differs from its parent's starts a part (an
+// unlabelled joint takes its parent's label, a root's is "torso"); each part's subtree marks its
+// first joint and every joint below it. part_of: #J, the part of each joint.
+std::vector<PartInfo> parts_from_labels(const Skeleton& s, std::vector<int>& part_of) {
+  const auto& joints = s.joints;
+  const int nj = s.size();
+  std::vector<std::string> label(nj);
+  part_of.assign(nj, -1);
+  std::vector<PartInfo> parts;
+  for (int j = 0; j < nj; ++j) {
+    const int p = joints[j].parent;
+    label[j] = !joints[j].label.empty() ? joints[j].label : (p >= 0 ? label[p] : std::string("torso"));
+    const bool joins_parent = p >= 0 ? label[p] == label[j] : (!parts.empty() && parts[0].label == label[j]);
+    if (joins_parent) {
+      part_of[j] = p >= 0 ? part_of[p] : 0;
+    } else {
+      PartInfo info;
+      info.label = label[j];
+      info.critical = j;
+      info.parent = p >= 0 ? part_of[p] : (parts.empty() ? -1 : 0);
+      part_of[j] = static_cast<int>(parts.size());
+      parts.push_back(std::move(info));
+    }
+    parts[part_of[j]].joints.push_back(j);
+  }
+  for (auto& pi : parts) {
+    pi.subtree.assign(nj, 0);
+    pi.subtree[pi.critical] = 1;
+    for (int j = pi.critical + 1; j < nj; ++j)
+      if (joints[j].parent >= 0 && pi.subtree[joints[j].parent]) pi.subtree[j] = 1;
+  }
+  return parts;
+}
+
 }  // namespace
 
 std::string SegmentReport::summary() const {
@@ -500,33 +534,9 @@ Result<SegmentReport> segment_parts(RiggedModel& m, const SegmentOptions& opts) 
   if (std::string why = validate_skeleton(m.skeleton); !why.empty()) return bad_input(file, why);
   return guard(file, [&]() -> SegmentReport {
 
-    // Parts from the labels: a joint whose label differs from its parent's starts a part.
     const auto& joints = m.skeleton.joints;
-    std::vector<std::string> label(nj);
-    std::vector<int> part_of(nj, -1);
-    std::vector<PartInfo> parts;
-    for (int j = 0; j < nj; ++j) {
-      const int p = joints[j].parent;
-      label[j] = !joints[j].label.empty() ? joints[j].label : (p >= 0 ? label[p] : std::string("torso"));
-      const bool joins_parent = p >= 0 ? label[p] == label[j] : (!parts.empty() && parts[0].label == label[j]);
-      if (joins_parent) {
-        part_of[j] = p >= 0 ? part_of[p] : 0;
-      } else {
-        PartInfo info;
-        info.label = label[j];
-        info.critical = j;
-        info.parent = p >= 0 ? part_of[p] : (parts.empty() ? -1 : 0);
-        part_of[j] = static_cast<int>(parts.size());
-        parts.push_back(std::move(info));
-      }
-      parts[part_of[j]].joints.push_back(j);
-    }
-    for (auto& pi : parts) {
-      pi.subtree.assign(nj, 0);
-      pi.subtree[pi.critical] = 1;
-      for (int j = pi.critical + 1; j < nj; ++j)
-        if (joints[j].parent >= 0 && pi.subtree[joints[j].parent]) pi.subtree[j] = 1;
-    }
+    std::vector<int> part_of;
+    std::vector<PartInfo> parts = parts_from_labels(m.skeleton, part_of);
     const MatrixX3d P = bind_joint_positions(m.skeleton);
 
     Work w = to_work(m);
