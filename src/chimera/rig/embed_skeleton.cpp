@@ -231,6 +231,57 @@ double total_cost(const Problem& p, const Embedding& e) {
 // Tree dynamic programme over the reduced skeleton with unary and bone terms, then coordinate
 // descent on the full cost (Pinocchio searches with A*; the curve skeleton's graph is small
 // enough for an exact tree search plus a local refinement of the coupled terms).
+// Coordinate descent with the coupled terms (the parent-child path sharing the tree search
+// cannot see). Block moves first: a joint to another candidate with its whole subtree re-chosen
+// as the tree search would for that candidate (arg); then single-joint moves. At most
+// p.o.sweeps sweeps, stopping when one changes nothing.
+void descend_coupled_terms(const Problem& p, const std::vector<std::vector<int>>& kids,
+                           const std::vector<std::vector<int>>& cand, const std::vector<std::vector<int>>& arg,
+                           Embedding& e) {
+  const int nr = static_cast<int>(p.r.joints.size());
+  std::vector<std::vector<int>> subtree(nr);  // descendants in increasing (parent-first) order
+  for (int rj = nr - 1; rj >= 0; --rj) {
+    for (int k : kids[rj]) {
+      subtree[rj].push_back(k);
+      subtree[rj].insert(subtree[rj].end(), subtree[k].begin(), subtree[k].end());
+    }
+    std::sort(subtree[rj].begin(), subtree[rj].end());
+  }
+  std::vector<int> parent_of(nr, -1);
+  for (const ReducedBone& b : p.r.bones) parent_of[b.child] = b.parent;
+  for (int sweep = 0; sweep < p.o.sweeps; ++sweep) {
+    bool changed = false;
+    for (int rj = 0; rj < nr; ++rj) {
+      if (e.node[rj] < 0 || subtree[rj].empty()) continue;
+      for (size_t i = 0; i < cand[rj].size(); ++i) {
+        if (cand[rj][i] == e.node[rj]) continue;
+        Embedding trial = e;
+        std::vector<int> ch(nr, -1);
+        ch[rj] = static_cast<int>(i);
+        trial.node[rj] = cand[rj][i];
+        for (int k : subtree[rj]) {
+          const int pc = ch[parent_of[k]];
+          ch[k] = pc < 0 ? -1 : arg[k][pc];
+          trial.node[k] = ch[k] < 0 ? -1 : cand[k][ch[k]];
+        }
+        const double tc = total_cost(p, trial);
+        if (tc < e.cost - 1e-12) e = trial, e.cost = tc, changed = true;
+      }
+    }
+    for (int rj = 0; rj < nr; ++rj) {
+      if (e.node[rj] < 0) continue;
+      for (int c : cand[rj]) {
+        if (c == e.node[rj]) continue;
+        Embedding trial = e;
+        trial.node[rj] = c;
+        const double tc = total_cost(p, trial);
+        if (tc < e.cost - 1e-12) e = trial, e.cost = tc, changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+}
+
 Embedding discrete_embedding(const Problem& p) {
   const int nr = static_cast<int>(p.r.joints.size());
   const int n = p.s.n;
@@ -367,50 +418,7 @@ Embedding discrete_embedding(const Problem& p) {
     if (e.node[p.r.bones[p.r.bone_to[rj]].parent] < 0) e.node[rj] = -1;
   e.cost = total_cost(p, e);
 
-  // Coordinate descent with the coupled terms (the parent-child path sharing the tree search
-  // cannot see). Block moves first: a joint to another candidate with its whole subtree re-chosen
-  // as the tree search would for that candidate; then single-joint moves.
-  std::vector<std::vector<int>> subtree(nr);  // descendants in increasing (parent-first) order
-  for (int rj = nr - 1; rj >= 0; --rj) {
-    for (int k : kids[rj]) {
-      subtree[rj].push_back(k);
-      subtree[rj].insert(subtree[rj].end(), subtree[k].begin(), subtree[k].end());
-    }
-    std::sort(subtree[rj].begin(), subtree[rj].end());
-  }
-  std::vector<int> parent_of(nr, -1);
-  for (const ReducedBone& b : p.r.bones) parent_of[b.child] = b.parent;
-  for (int sweep = 0; sweep < p.o.sweeps; ++sweep) {
-    bool changed = false;
-    for (int rj = 0; rj < nr; ++rj) {
-      if (e.node[rj] < 0 || subtree[rj].empty()) continue;
-      for (size_t i = 0; i < cand[rj].size(); ++i) {
-        if (cand[rj][i] == e.node[rj]) continue;
-        Embedding trial = e;
-        std::vector<int> ch(nr, -1);
-        ch[rj] = static_cast<int>(i);
-        trial.node[rj] = cand[rj][i];
-        for (int k : subtree[rj]) {
-          const int pc = ch[parent_of[k]];
-          ch[k] = pc < 0 ? -1 : arg[k][pc];
-          trial.node[k] = ch[k] < 0 ? -1 : cand[k][ch[k]];
-        }
-        const double tc = total_cost(p, trial);
-        if (tc < e.cost - 1e-12) e = trial, e.cost = tc, changed = true;
-      }
-    }
-    for (int rj = 0; rj < nr; ++rj) {
-      if (e.node[rj] < 0) continue;
-      for (int c : cand[rj]) {
-        if (c == e.node[rj]) continue;
-        Embedding trial = e;
-        trial.node[rj] = c;
-        const double tc = total_cost(p, trial);
-        if (tc < e.cost - 1e-12) e = trial, e.cost = tc, changed = true;
-      }
-    }
-    if (!changed) break;
-  }
+  descend_coupled_terms(p, kids, cand, arg, e);
   return e;
 }
 
