@@ -16,6 +16,88 @@ void warn(const std::string& file, const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::fprintf(stderr, "chimera: warning: %s: %s\n", file.c_str(), w.c_str());
 }
 
+// `chimera serve`: its options into serve.
+CLI::App* add_serve(CLI::App& app, ServeArgs& serve) {
+  auto* cs = app.add_subcommand("serve", "Serve the studio, a web application over a repository, until Ctrl-C");
+  cs->add_option("--repo", serve.repo, "Repository directory (created when missing)")->required();
+  cs->add_option("--port", serve.port, "TCP port; 0 picks a free one")->check(CLI::Range(0, 65535));
+  cs->add_option("--host", serve.host, "Address to bind (default loopback; any other address needs --token)");
+  cs->add_option("--token", serve.token,
+                 "Every API request must carry this token (Authorization: Bearer TOKEN, or the cookie the printed "
+                 "address /?token=TOKEN sets); 'auto' generates one and prints it. Required off loopback");
+  cs->add_option("--allow-host", serve.allow_hosts,
+                 "A Host name clients may use besides loopback and this machine's addresses (repeatable)");
+  cs->add_option("--web", serve.web, "Front end directory (default: the build's web/)");
+  cs->add_option("--data", serve.data, "Directory whose **.bvh motions the creature view offers (default: $CHIMERA_DATA_DIR, else the build's data/)");
+  cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
+  cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
+  cs->add_option("--max-triangles", serve.max_triangles,
+                 "Refuse uploads with more triangles than this (0: no limit; as chimera ingest)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cs->add_option("--job-timeout", serve.job_timeout, "Seconds a job may run before it is stopped (0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0, 7 * 24 * 3600));
+  cs->add_option("--max-queued", serve.max_queued, "Jobs that may wait for a worker; more get 429")
+      ->capture_default_str()->check(CLI::Range(1, 10000));
+  cs->add_option("--keep-hours", serve.keep_hours,
+                 "Finished jobs older than this are removed with their files (0: kept)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");
+  return cs;
+}
+
+// `chimera animate`: its options into animate.
+CLI::App* add_animate(CLI::App& app, AnimateArgs& animate) {
+  auto* ca = app.add_subcommand("animate",
+                                "Give a rigged creature a clip: with no motion flag its sources' clips carried over, else "
+                                "a walk if it has legs, a wing flap if it has wings, a tail sway if it has a tail");
+  ca->add_option("IN", animate.in, "Rigged model (.glb)")->required();
+  auto* ac = ca->add_option("--clip", animate.clip, "Carry the sources' motion with the main body playing this clip");
+  auto* ab = ca->add_option("--bvh", animate.bvh, "Retarget this BVH motion capture by joint label");
+  auto* ag = ca->add_option("--gait", animate.gait, "Procedural gait: walk or trot")->check(CLI::IsMember({"walk", "trot"}));
+  auto* af = ca->add_flag("--flap", animate.flap, "Procedural wing flap");
+  auto* asv = ca->add_flag("--survey", animate.survey,
+                           "Procedural standing motion: looks around and gestures, legs planted (a clip to print poses from)");
+  ac->excludes(ab)->excludes(ag)->excludes(af)->excludes(asv);
+  ab->excludes(ag)->excludes(af)->excludes(asv);
+  ag->excludes(af)->excludes(asv);
+  af->excludes(asv);
+  ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
+  ca->add_option("--max-stretch", animate.max_stretch,
+                 "Refuse a clip that stretches a mesh edge beyond this many times its rest length (default 8; the "
+                 "bundled artist clips reach 6.2)")
+      ->check(CLI::PositiveNumber);
+  ca->add_flag("--json", animate.json,
+               "Print what was made (mode, clip, duration, sources or legs, surface check, foot slip) as JSON");
+  return ca;
+}
+
+// `chimera fabricate`: its options into fab.
+CLI::App* add_fabricate(CLI::App& app, FabricateArgs& fab) {
+  auto* cf = app.add_subcommand("fabricate", "Print files of a posable figure that stands in every pose: pieces with "
+                                             "ball/hinge joints, a 3MF, posed previews and a report (mm, +Z up)");
+  cf->add_option("IN", fab.input, "Rigged model (.glb)")->required();
+  cf->add_option("--out", fab.out, "Output directory (replaced when it exists)")->required();
+  auto* fclip = cf->add_option("--clip", fab.clip, "Clip whose key poses must stand (default: the first clip)");
+  cf->add_option("--poses", fab.poses_file, "Poses file (JSON) instead of a clip")->excludes(fclip);
+  cf->add_option("--pose-count", fab.pose_count, "Key poses sampled from the clip")->capture_default_str();
+  cf->add_option("--key-poses", fab.key_poses,
+                 "Which instants of the clip: standing (where the figure stands best, e.g. a gait's planted "
+                 "frames) or even (evenly over the clip)")
+      ->check(CLI::IsMember({"standing", "even"}))
+      ->capture_default_str();
+  cf->add_option("--height-mm", fab.height_mm, "Printed height")->capture_default_str();
+  cf->add_option("--clearance-mm", fab.clearance_mm, "Gap between moving surfaces")->capture_default_str();
+  cf->add_option("--min-margin-mm", fab.min_margin_mm,
+                 "A pose stands when its centre of mass is at least this far inside its support polygon")
+      ->capture_default_str();
+  cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");
+  cf->add_option("--joint", fab.joint_types, "Joint type override NAME=ball|hinge (repeatable)");
+  cf->add_option("--drop-pose", fab.drop_poses, "Leave out pose K (0-based) from balancing (repeatable)");
+  cf->add_option("--pins", fab.pins_file, "Pin directions per joint (JSON {\"JOINT\": [[x,y,z],...]}, model rest frame): they set the joint type");
+  cf->add_flag("--json", fab.json, "Print the report as JSON");
+  return cf;
+}
+
 }  // namespace chimera::app
 
 int main(int argc, char** argv) {
@@ -120,53 +202,9 @@ int main(int argc, char** argv) {
   crx->add_flag("--json", repo_args.json, "Print as JSON");
 
   ServeArgs serve;
-  auto* cs = app.add_subcommand("serve", "Serve the studio, a web application over a repository, until Ctrl-C");
-  cs->add_option("--repo", serve.repo, "Repository directory (created when missing)")->required();
-  cs->add_option("--port", serve.port, "TCP port; 0 picks a free one")->check(CLI::Range(0, 65535));
-  cs->add_option("--host", serve.host, "Address to bind (default loopback; any other address needs --token)");
-  cs->add_option("--token", serve.token,
-                 "Every API request must carry this token (Authorization: Bearer TOKEN, or the cookie the printed "
-                 "address /?token=TOKEN sets); 'auto' generates one and prints it. Required off loopback");
-  cs->add_option("--allow-host", serve.allow_hosts,
-                 "A Host name clients may use besides loopback and this machine's addresses (repeatable)");
-  cs->add_option("--web", serve.web, "Front end directory (default: the build's web/)");
-  cs->add_option("--data", serve.data, "Directory whose **.bvh motions the creature view offers (default: $CHIMERA_DATA_DIR, else the build's data/)");
-  cs->add_option("--max-upload-mb", serve.max_upload_mb, "Upload size limit in MiB")->check(CLI::Range(1, 4096));
-  cs->add_option("--workers", serve.workers, "Threads running jobs (ingest)")->check(CLI::Range(1, 64));
-  cs->add_option("--max-triangles", serve.max_triangles,
-                 "Refuse uploads with more triangles than this (0: no limit; as chimera ingest)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
-  cs->add_option("--job-timeout", serve.job_timeout, "Seconds a job may run before it is stopped (0: no limit)")
-      ->capture_default_str()->check(CLI::Range(0, 7 * 24 * 3600));
-  cs->add_option("--max-queued", serve.max_queued, "Jobs that may wait for a worker; more get 429")
-      ->capture_default_str()->check(CLI::Range(1, 10000));
-  cs->add_option("--keep-hours", serve.keep_hours,
-                 "Finished jobs older than this are removed with their files (0: kept)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
-  cs->add_flag("--json", serve.json, "Print the address as one JSON line once listening");
+  auto* cs = add_serve(app, serve);
   AnimateArgs animate;
-  auto* ca = app.add_subcommand("animate",
-                                "Give a rigged creature a clip: with no motion flag its sources' clips carried over, else "
-                                "a walk if it has legs, a wing flap if it has wings, a tail sway if it has a tail");
-  ca->add_option("IN", animate.in, "Rigged model (.glb)")->required();
-  auto* ac = ca->add_option("--clip", animate.clip, "Carry the sources' motion with the main body playing this clip");
-  auto* ab = ca->add_option("--bvh", animate.bvh, "Retarget this BVH motion capture by joint label");
-  auto* ag = ca->add_option("--gait", animate.gait, "Procedural gait: walk or trot")->check(CLI::IsMember({"walk", "trot"}));
-  auto* af = ca->add_flag("--flap", animate.flap, "Procedural wing flap");
-  auto* asv = ca->add_flag("--survey", animate.survey,
-                           "Procedural standing motion: looks around and gestures, legs planted (a clip to print poses from)");
-  ac->excludes(ab)->excludes(ag)->excludes(af)->excludes(asv);
-  ab->excludes(ag)->excludes(af)->excludes(asv);
-  ag->excludes(af)->excludes(asv);
-  af->excludes(asv);
-  ca->add_option("--out", animate.out, "Output file (.glb); the new clip is its first animation")->required();
-  ca->add_option("--max-stretch", animate.max_stretch,
-                 "Refuse a clip that stretches a mesh edge beyond this many times its rest length (default 8; the "
-                 "bundled artist clips reach 6.2)")
-      ->check(CLI::PositiveNumber);
-  ca->add_flag("--json", animate.json,
-               "Print what was made (mode, clip, duration, sources or legs, surface check, foot slip) as JSON");
-
+  auto* ca = add_animate(app, animate);
   PosesArgs poses;
   auto* cp = app.add_subcommand("poses", "Write N poses of a clip as posed .glb and .obj files plus poses.json");
   cp->add_option("IN", poses.in, "Rigged model (.glb)")->required();
@@ -175,29 +213,7 @@ int main(int argc, char** argv) {
   cp->add_option("--out", poses.out, "Output directory (created if missing)")->required();
   cp->add_flag("--json", poses.json, "Print a summary as JSON");
   FabricateArgs fab;
-  auto* cf = app.add_subcommand("fabricate", "Print files of a posable figure that stands in every pose: pieces with "
-                                             "ball/hinge joints, a 3MF, posed previews and a report (mm, +Z up)");
-  cf->add_option("IN", fab.input, "Rigged model (.glb)")->required();
-  cf->add_option("--out", fab.out, "Output directory (replaced when it exists)")->required();
-  auto* fclip = cf->add_option("--clip", fab.clip, "Clip whose key poses must stand (default: the first clip)");
-  cf->add_option("--poses", fab.poses_file, "Poses file (JSON) instead of a clip")->excludes(fclip);
-  cf->add_option("--pose-count", fab.pose_count, "Key poses sampled from the clip")->capture_default_str();
-  cf->add_option("--key-poses", fab.key_poses,
-                 "Which instants of the clip: standing (where the figure stands best, e.g. a gait's planted "
-                 "frames) or even (evenly over the clip)")
-      ->check(CLI::IsMember({"standing", "even"}))
-      ->capture_default_str();
-  cf->add_option("--height-mm", fab.height_mm, "Printed height")->capture_default_str();
-  cf->add_option("--clearance-mm", fab.clearance_mm, "Gap between moving surfaces")->capture_default_str();
-  cf->add_option("--min-margin-mm", fab.min_margin_mm,
-                 "A pose stands when its centre of mass is at least this far inside its support polygon")
-      ->capture_default_str();
-  cf->add_option("--keep-joint", fab.keep_joints, "Keep this joint as a mechanical joint (repeatable)");
-  cf->add_option("--joint", fab.joint_types, "Joint type override NAME=ball|hinge (repeatable)");
-  cf->add_option("--drop-pose", fab.drop_poses, "Leave out pose K (0-based) from balancing (repeatable)");
-  cf->add_option("--pins", fab.pins_file, "Pin directions per joint (JSON {\"JOINT\": [[x,y,z],...]}, model rest frame): they set the joint type");
-  cf->add_flag("--json", fab.json, "Print the report as JSON");
-
+  auto* cf = add_fabricate(app, fab);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
