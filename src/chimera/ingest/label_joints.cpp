@@ -75,6 +75,175 @@ double mirror_residual(const Tree& t, const std::vector<int>& sa, const std::vec
   return worst;
 }
 
+// A midline subtree off the torso: its root, the torso joint it hangs from, its farthest joint
+// and that distance, and whether it branches (jaws, ears, eyes).
+struct Appendage {
+  int root, attach, far;
+  double len;
+  bool branches;
+};
+
+// The appendages of the torso at least 8% of the extent H long (limb joints excluded).
+std::vector<Appendage> appendages(const Tree& t, const std::vector<char>& torso, const std::vector<char>& in_limb, double H) {
+  std::vector<Appendage> apps;
+  for (int j = 0; j < t.n; ++j) {
+    if (!torso[j]) continue;
+    for (int c : t.kids[j]) {
+      if (torso[c] || in_limb[c]) continue;
+      Appendage a{c, j, c, 0, false};
+      for (int k : t.subtree(c)) {
+        if ((t.P[k] - t.P[j]).norm() > a.len) a.len = (t.P[k] - t.P[j]).norm(), a.far = k;
+        if (t.kids[k].size() >= 2) a.branches = true;
+      }
+      if (a.len >= 0.08 * H) apps.push_back(a);
+    }
+  }
+  return apps;
+}
+
+// The head appendage's chain to its far end: neck joints first, the head from the last-but-one
+// joint or the first branching (jaw, ears), whichever comes first.
+void label_head_chain(const Tree& t, const Appendage& a, Geometric& g) {
+  std::vector<int> chain;
+  for (int k = a.far; k != a.attach; k = t.parent[k]) chain.push_back(k);
+  std::reverse(chain.begin(), chain.end());
+  const int last = static_cast<int>(chain.size()) - 1;
+  int start = last - 1;
+  for (int i2 = 0; i2 < last; ++i2)
+    if (t.kids[chain[i2]].size() >= 2) { start = std::min(start, i2); break; }
+  start = last == 0 ? 0 : std::clamp(start, 1, last);
+  for (int i2 = 0; i2 < start; ++i2) g.part[chain[i2]] = JointKind::Neck;
+  g.part[chain[start]] = JointKind::Head;
+  for (int i2 = start + 1; i2 <= last; ++i2) g.part[chain[i2]] = JointKind::Head;
+  if (start > 0 && g.part[a.root] == JointKind::None) g.part[a.root] = JointKind::Neck;
+}
+
+// The forward cue: perpendicular to up and the mirror axis n, from the ground limbs' toes, the
+// head (pointing forward) and the tails (pointing back); its direction is the facing.
+Vector3d forward_cue(const Tree& t, const std::vector<LimbPair>& pairs, const std::vector<Appendage>& apps, int head,
+                     const Vector3d& n, const Vector3d& up, double H) {
+  Vector3d cue = Vector3d::Zero();
+  auto add_cue = [&](Vector3d v) {
+    v -= v.dot(n) * n;
+    v -= v.dot(up) * up;
+    if (v.norm() > 1e-9 * H) cue += v.normalized() * std::min(1.0, v.norm() / (0.05 * H));
+  };
+  for (const auto& lp : pairs) {
+    if (!lp.ground) continue;
+    for (const auto* s : {&lp.sa, &lp.sb}) {
+      // The toe: the chain's lowest leaf against its parent.
+      int toe = -1;
+      for (int k : *s)
+        if (t.kids[k].empty() && (toe < 0 || t.P[k].dot(up) < t.P[toe].dot(up))) toe = k;
+      if (toe >= 0 && t.parent[toe] >= 0) add_cue(t.P[toe] - t.P[t.parent[toe]]);
+    }
+  }
+  if (head >= 0) add_cue(t.P[apps[head].far] - t.P[apps[head].attach]);
+  for (size_t i = 0; i < apps.size(); ++i)
+    if (static_cast<int>(i) != head && head >= 0 &&
+        (t.P[apps[i].far] - t.P[apps[i].attach]).dot(t.P[apps[head].far] - t.P[apps[head].attach]) < 0)
+      add_cue(t.P[apps[i].attach] - t.P[apps[i].far]);
+  return cue;
+}
+
+// Each mirror pair's side (by left) and part: an arm off the ground, else a leg, the ground pair
+// attached farthest forward (fwd) a foreleg when there are two or more ground pairs. Returns the
+// number of ground pairs.
+int label_limb_pairs(const Tree& t, const std::vector<LimbPair>& pairs, const Vector3d& fwd, const Vector3d& left,
+                      Geometric& g) {
+  int ground_pairs = 0;
+  for (const auto& lp : pairs) ground_pairs += lp.ground;
+  double front = -std::numeric_limits<double>::infinity();
+  int front_pair = -1;
+  if (ground_pairs >= 2)
+    for (size_t k = 0; k < pairs.size(); ++k)
+      if (pairs[k].ground && t.P[pairs[k].attach].dot(fwd) > front)
+        front = t.P[pairs[k].attach].dot(fwd), front_pair = static_cast<int>(k);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const auto& lp = pairs[k];
+    const char sa = (t.centroid(lp.sa) - t.centroid(lp.sb)).dot(left) > 0 ? 'L' : 'R';
+    const char sb = sa == 'L' ? 'R' : 'L';
+    const JointKind p = !lp.ground ? JointKind::Arm : static_cast<int>(k) == front_pair ? JointKind::ForeLeg : JointKind::Leg;
+    g.part[lp.a] = p, g.side[lp.a] = sa;
+    g.part[lp.b] = p, g.side[lp.b] = sb;
+  }
+  return ground_pairs;
+}
+
+// The class from the limbs: two ground pairs or more a quadruped; one, a biped, a bird when the
+// pelvis-to-chest line leans more than bird_lean_deg from up (the chest: an arm pair's
+// attachment, else the head's). Sets g.guess and g.lean_deg.
+void guess_class_from_limbs(const Tree& t, const std::vector<LimbPair>& pairs, const std::vector<Appendage>& apps,
+                            int head, int ground_pairs, const Vector3d& up, double H, const LabelOptions& o,
+                            Geometric& g) {
+  if (ground_pairs >= 2) {
+    g.guess = CharacterClass::Quadruped;
+  } else if (ground_pairs == 1) {
+    Vector3d pelvis = Vector3d::Zero(), chest = Vector3d::Zero();
+    bool have_chest = false;
+    for (const auto& lp : pairs) {
+      if (lp.ground) pelvis = t.P[lp.attach];
+      else if (!have_chest) chest = t.P[lp.attach], have_chest = true;
+    }
+    if (!have_chest && head >= 0) chest = t.P[apps[head].attach], have_chest = true;
+    if (have_chest && (chest - pelvis).norm() > 1e-9 * H) {
+      const double c = std::clamp((chest - pelvis).normalized().dot(up), -1.0, 1.0);
+      g.lean_deg = std::acos(c) * 180.0 / M_PI;
+    }
+    g.guess = g.lean_deg > o.bird_lean_deg ? CharacterClass::Bird : CharacterClass::Humanoid;
+  }
+}
+
+// Up: limbs standing on the ground point down from where they attach. Each limb's downward
+// direction (perpendicular to the mirror axis n) is tried; the one under which the most limb
+// length reaches the lowest level (within ground_band of the extent H) wins, refined to the mean
+// of the ground limbs' directions; those limbs are marked `ground`. Zero when no limb points down.
+Vector3d ground_up(const Tree& t, const MatrixX3d& V, const LabelOptions& o, double H, const Vector3d& n,
+                   std::vector<LimbPair>& pairs) {
+  auto lowest = [&](const std::vector<int>& js, const Vector3d& u) {
+    double m = std::numeric_limits<double>::infinity();
+    for (int k : js) m = std::min(m, t.P[k].dot(u));
+    return m;
+  };
+  std::vector<int> all(t.n);
+  for (int j = 0; j < t.n; ++j) all[j] = j;
+  auto ground_set = [&](const Vector3d& u, double* score) {
+    double floor = lowest(all, u);
+    for (int v = 0; v < V.rows(); ++v) floor = std::min(floor, V.row(v).dot(u));
+    std::vector<int> gs;
+    *score = 0;
+    for (size_t k = 0; k < pairs.size(); ++k)
+      if (std::min(lowest(pairs[k].sa, u), lowest(pairs[k].sb, u)) - floor < o.ground_band * H) {
+        gs.push_back(static_cast<int>(k));
+        *score += pairs[k].length;
+      }
+    return gs;
+  };
+  auto perp = [&](Vector3d v) { return Vector3d(v - v.dot(n) * n); };
+  Vector3d up = Vector3d::Zero();
+  double best = -1;
+  for (const auto& lp : pairs) {
+    const Vector3d d = perp(lp.dir);
+    if (d.norm() < 0.3 * lp.length) continue;  // sideways (T-pose arms, spread wings)
+    const Vector3d u = -d.normalized();
+    double score;
+    ground_set(u, &score);
+    score += 1e-3 * std::max(0.0, -lp.dir.dot(u)) / H;  // ties: the straighter downward limb
+    if (score > best) best = score, up = u;
+  }
+  if (best < 0) return Vector3d::Zero();
+  {
+    double score;
+    const auto gs = ground_set(up, &score);
+    Vector3d sum = Vector3d::Zero();
+    for (int k : gs) sum -= perp(pairs[k].dir);
+    if (sum.norm() > 0) up = sum.normalized();
+    for (auto& lp : pairs) lp.ground = false;
+    for (int k : ground_set(up, &score)) pairs[k].ground = true;
+  }
+  return up;
+}
+
 Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& o) {
   Geometric g;
   g.part.assign(t.n, JointKind::None);
@@ -156,48 +325,8 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
   n.normalize();
   auto perp = [&](Vector3d v) { return Vector3d(v - v.dot(n) * n); };
 
-  // Up: limbs standing on the ground point down from where they attach. Try each limb's downward
-  // direction; keep the one under which the most limb length reaches the lowest level.
-  auto lowest = [&](const std::vector<int>& js, const Vector3d& u) {
-    double m = std::numeric_limits<double>::infinity();
-    for (int k : js) m = std::min(m, t.P[k].dot(u));
-    return m;
-  };
-  std::vector<int> all(t.n);
-  for (int j = 0; j < t.n; ++j) all[j] = j;
-  auto ground_set = [&](const Vector3d& u, double* score) {
-    double floor = lowest(all, u);
-    for (int v = 0; v < V.rows(); ++v) floor = std::min(floor, V.row(v).dot(u));
-    std::vector<int> gs;
-    *score = 0;
-    for (size_t k = 0; k < pairs.size(); ++k)
-      if (std::min(lowest(pairs[k].sa, u), lowest(pairs[k].sb, u)) - floor < o.ground_band * H) {
-        gs.push_back(static_cast<int>(k));
-        *score += pairs[k].length;
-      }
-    return gs;
-  };
-  Vector3d up = Vector3d::Zero();
-  double best = -1;
-  for (const auto& lp : pairs) {
-    const Vector3d d = perp(lp.dir);
-    if (d.norm() < 0.3 * lp.length) continue;  // sideways (T-pose arms, spread wings)
-    const Vector3d u = -d.normalized();
-    double score;
-    ground_set(u, &score);
-    score += 1e-3 * std::max(0.0, -lp.dir.dot(u)) / H;  // ties: the straighter downward limb
-    if (score > best) best = score, up = u;
-  }
-  if (best < 0) return g;
-  {
-    double score;
-    const auto gs = ground_set(up, &score);
-    Vector3d sum = Vector3d::Zero();
-    for (int k : gs) sum -= perp(pairs[k].dir);
-    if (sum.norm() > 0) up = sum.normalized();
-    for (auto& lp : pairs) lp.ground = false;
-    for (int k : ground_set(up, &score)) pairs[k].ground = true;
-  }
+  const Vector3d up = ground_up(t, V, o, H, n, pairs);
+  if (up.squaredNorm() == 0) return g;
 
   // Torso: the midline joints from the root to every limb attachment.
   std::vector<char> torso(t.n, 0);
@@ -212,20 +341,7 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
 
   // Appendages: midline subtrees off the torso; the highest reaching one (with a bonus for the
   // branching of jaws, ears and eyes) is the head, the ones pointing away from it tails.
-  struct App { int root, attach, far; double len; bool branches; };
-  std::vector<App> apps;
-  for (int j = 0; j < t.n; ++j) {
-    if (!torso[j]) continue;
-    for (int c : t.kids[j]) {
-      if (torso[c] || in_limb[c]) continue;
-      App a{c, j, c, 0, false};
-      for (int k : t.subtree(c)) {
-        if ((t.P[k] - t.P[j]).norm() > a.len) a.len = (t.P[k] - t.P[j]).norm(), a.far = k;
-        if (t.kids[k].size() >= 2) a.branches = true;
-      }
-      if (a.len >= 0.08 * H) apps.push_back(a);
-    }
-  }
+  const std::vector<Appendage> apps = appendages(t, torso, in_limb, H);
   int head = -1;
   double head_score = -std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < apps.size(); ++i) {
@@ -234,27 +350,7 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
   }
 
   // Forward: perpendicular to up and the mirror axis; its sign from the toes, the head and the tail.
-  Vector3d cue = Vector3d::Zero();
-  auto add_cue = [&](Vector3d v) {
-    v = perp(v);
-    v -= v.dot(up) * up;
-    if (v.norm() > 1e-9 * H) cue += v.normalized() * std::min(1.0, v.norm() / (0.05 * H));
-  };
-  for (const auto& lp : pairs) {
-    if (!lp.ground) continue;
-    for (const auto* s : {&lp.sa, &lp.sb}) {
-      // The toe: the chain's lowest leaf against its parent.
-      int toe = -1;
-      for (int k : *s)
-        if (t.kids[k].empty() && (toe < 0 || t.P[k].dot(up) < t.P[toe].dot(up))) toe = k;
-      if (toe >= 0 && t.parent[toe] >= 0) add_cue(t.P[toe] - t.P[t.parent[toe]]);
-    }
-  }
-  if (head >= 0) add_cue(t.P[apps[head].far] - t.P[apps[head].attach]);
-  for (size_t i = 0; i < apps.size(); ++i)
-    if (static_cast<int>(i) != head && head >= 0 &&
-        (t.P[apps[i].far] - t.P[apps[i].attach]).dot(t.P[apps[head].far] - t.P[apps[head].attach]) < 0)
-      add_cue(t.P[apps[i].attach] - t.P[apps[i].far]);
+  const Vector3d cue = forward_cue(t, pairs, apps, head, n, up, H);
   const Vector3d f_axis = n.cross(up).normalized();
   Vector3d fwd = cue.dot(f_axis) >= 0 ? f_axis : Vector3d(-f_axis);
   g.forward_evidence = cue.norm() > 0 ? std::abs(cue.dot(f_axis)) / cue.norm() : 0.0;
@@ -264,41 +360,13 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
   g.left = left;
 
   // Sides, limb parts and fore/hind order.
-  int ground_pairs = 0;
-  for (const auto& lp : pairs) ground_pairs += lp.ground;
-  double front = -std::numeric_limits<double>::infinity();
-  int front_pair = -1;
-  if (ground_pairs >= 2)
-    for (size_t k = 0; k < pairs.size(); ++k)
-      if (pairs[k].ground && t.P[pairs[k].attach].dot(fwd) > front)
-        front = t.P[pairs[k].attach].dot(fwd), front_pair = static_cast<int>(k);
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    const auto& lp = pairs[k];
-    const char sa = (t.centroid(lp.sa) - t.centroid(lp.sb)).dot(left) > 0 ? 'L' : 'R';
-    const char sb = sa == 'L' ? 'R' : 'L';
-    const JointKind p = !lp.ground ? JointKind::Arm : static_cast<int>(k) == front_pair ? JointKind::ForeLeg : JointKind::Leg;
-    g.part[lp.a] = p, g.side[lp.a] = sa;
-    g.part[lp.b] = p, g.side[lp.b] = sb;
-  }
+  const int ground_pairs = label_limb_pairs(t, pairs, fwd, left, g);
   for (int j = 0; j < t.n; ++j)
     if (torso[j]) g.part[j] = JointKind::Torso;
   for (size_t i = 0; i < apps.size(); ++i) {
-    const App& a = apps[i];
+    const Appendage& a = apps[i];
     if (static_cast<int>(i) == head) {
-      // The chain to the far end: neck joints first, the head from the last-but-one joint or the
-      // first branching (jaw, ears), whichever comes first.
-      std::vector<int> chain;
-      for (int k = a.far; k != a.attach; k = t.parent[k]) chain.push_back(k);
-      std::reverse(chain.begin(), chain.end());
-      const int last = static_cast<int>(chain.size()) - 1;
-      int start = last - 1;
-      for (int i2 = 0; i2 < last; ++i2)
-        if (t.kids[chain[i2]].size() >= 2) { start = std::min(start, i2); break; }
-      start = last == 0 ? 0 : std::clamp(start, 1, last);
-      for (int i2 = 0; i2 < start; ++i2) g.part[chain[i2]] = JointKind::Neck;
-      g.part[chain[start]] = JointKind::Head;
-      for (int i2 = start + 1; i2 <= last; ++i2) g.part[chain[i2]] = JointKind::Head;
-      if (start > 0 && g.part[a.root] == JointKind::None) g.part[a.root] = JointKind::Neck;
+      label_head_chain(t, a, g);
     } else if (head >= 0 && (t.P[a.far] - t.P[a.attach]).dot(t.P[apps[head].far] - t.P[apps[head].attach]) < 0) {
       g.part[a.root] = JointKind::Tail;
     } else {
@@ -319,22 +387,7 @@ Geometric label_geometry(const Tree& t, const MatrixX3d& V, const LabelOptions& 
     if (!in_main[j]) g.part[j] = JointKind::None, g.side[j] = 0;
 
   // Class: four legs on the ground, or a biped leaning like a bird.
-  if (ground_pairs >= 2) {
-    g.guess = CharacterClass::Quadruped;
-  } else if (ground_pairs == 1) {
-    Vector3d pelvis = Vector3d::Zero(), chest = Vector3d::Zero();
-    bool have_chest = false;
-    for (const auto& lp : pairs) {
-      if (lp.ground) pelvis = t.P[lp.attach];
-      else if (!have_chest) chest = t.P[lp.attach], have_chest = true;
-    }
-    if (!have_chest && head >= 0) chest = t.P[apps[head].attach], have_chest = true;
-    if (have_chest && (chest - pelvis).norm() > 1e-9 * H) {
-      const double c = std::clamp((chest - pelvis).normalized().dot(up), -1.0, 1.0);
-      g.lean_deg = std::acos(c) * 180.0 / M_PI;
-    }
-    g.guess = g.lean_deg > o.bird_lean_deg ? CharacterClass::Bird : CharacterClass::Humanoid;
-  }
+  guess_class_from_limbs(t, pairs, apps, head, ground_pairs, up, H, o, g);
   g.ok = true;
   return g;
 }
