@@ -122,6 +122,249 @@ Eigen::Quaterniond unit(const Eigen::Quaterniond& q) {
   return n > 0 ? Eigen::Quaterniond(q.coeffs() / n) : Eigen::Quaterniond::Identity();
 }
 
+// The model's images (those with a known type) and its materials, base colour textures bound
+// only when the mesh has UVs (a texture needs TEXCOORD_0), one shared linear sampler.
+void add_materials(const RiggedModel& m, bool has_uv, BufferBuilder& buf, tg::Model& g) {
+  std::vector<int> texture_of(m.images.size(), -1), image_out(m.images.size(), -1);
+  for (size_t i = 0; i < m.images.size(); ++i) {
+    const Image& im = m.images[i];
+    tg::Image gi;
+    gi.name = im.name;
+    gi.mimeType = im.mime_type.empty() ? sniff_image_mime(im.bytes.data(), im.bytes.size()) : im.mime_type;
+    // An embedded image must say its type; an untyped blob would make the file invalid.
+    if (gi.mimeType.empty() || im.bytes.empty()) continue;
+    gi.bufferView = buf.view(im.bytes.data(), im.bytes.size(), 0);
+    image_out[i] = static_cast<int>(g.images.size());
+    g.images.push_back(std::move(gi));
+  }
+  for (const auto& mat : m.materials) {
+    tg::Material gm;
+    gm.name = mat.name;
+    gm.doubleSided = mat.double_sided;
+    auto& pbr = gm.pbrMetallicRoughness;
+    pbr.baseColorFactor.resize(4);
+    for (int c = 0; c < 4; ++c) pbr.baseColorFactor[c] = std::clamp(mat.base_color[c], 0.0, 1.0);
+    pbr.metallicFactor = std::clamp(mat.metallic, 0.0, 1.0);
+    pbr.roughnessFactor = std::clamp(mat.roughness, 0.0, 1.0);
+    // A texture needs TEXCOORD_0; without UVs the binding would be invalid, so it is left out.
+    const int img = mat.base_color_image;
+    if (has_uv && img >= 0 && img < static_cast<int>(m.images.size()) && image_out[img] >= 0) {
+      if (texture_of[img] < 0) {
+        if (g.samplers.empty()) {
+          tg::Sampler s;
+          s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+          s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+          s.wrapS = s.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
+          g.samplers.push_back(s);
+        }
+        tg::Texture t;
+        t.sampler = 0;
+        t.source = image_out[img];
+        g.textures.push_back(t);
+        texture_of[img] = static_cast<int>(g.textures.size()) - 1;
+      }
+      pbr.baseColorTexture.index = texture_of[img];
+    }
+    g.materials.push_back(std::move(gm));
+  }
+}
+
+// JOINTS_n / WEIGHTS_n of the split vertices (in `order`): each vertex's largest weights, at
+// most max_influences (4 a set, 8 at most), cut by top_influences and stored as floats that sum
+// to exactly 1; an unweighted vertex follows the first root.
+void add_skin_attributes(const SkinWeights& W, int max_influences, const std::vector<Corner>& splits,
+                         const std::vector<int>& order, BufferBuilder& buf, tg::Primitive& proto) {
+  const int ns = static_cast<int>(order.size());
+  const int cap = std::min(max_influences, std::max(1, chimera::max_influences(W)));
+  const int slots = cap > 4 ? 8 : 4;
+  const auto top = top_influences(W, cap);
+  std::vector<std::uint16_t> joints(static_cast<size_t>(ns) * slots, 0);
+  std::vector<float> weights(static_cast<size_t>(ns) * slots, 0.0f);
+  for (int i = 0; i < ns; ++i) {
+    std::vector<Influence> row = top[splits[order[i]].v];
+    if (row.empty()) row.push_back({0, 1.0});  // unweighted vertex: follow the first root
+    const auto w = exact_float_weights(row, slots);
+    for (int s = 0; s < static_cast<int>(row.size()) && s < slots; ++s) {
+      if (w[s] == 0.0f) continue;
+      joints[static_cast<size_t>(i) * slots + s] = static_cast<std::uint16_t>(row[s].joint);
+      weights[static_cast<size_t>(i) * slots + s] = w[s];
+    }
+  }
+  for (int set = 0; set * 4 < slots; ++set) {
+    std::vector<std::uint16_t> j4;
+    std::vector<float> w4;
+    j4.reserve(4 * ns);
+    w4.reserve(4 * ns);
+    for (int i = 0; i < ns; ++i)
+      for (int s = 0; s < 4; ++s) {
+        j4.push_back(joints[static_cast<size_t>(i) * slots + set * 4 + s]);
+        w4.push_back(weights[static_cast<size_t>(i) * slots + set * 4 + s]);
+      }
+    const std::string suffix = std::to_string(set);
+    proto.attributes["JOINTS_" + suffix] = buf.accessor(j4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
+                                                        4, TINYGLTF_TARGET_ARRAY_BUFFER);
+    proto.attributes["WEIGHTS_" + suffix] =
+        buf.accessor(w4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
+}
+
+// The mesh: one primitive per run of faces of one material (in face_order), sharing the
+// attribute accessors of `proto`; indices through new_id into the split vertices (Fs: #F by 3
+// split indices, ns of them), 32-bit when 16 cannot hold them.
+void add_mesh(const RiggedModel& m, const tg::Primitive& proto, const std::vector<int>& face_order,
+              const std::vector<int>& new_id, const MatrixX3i& Fs, int ns, BufferBuilder& buf, tg::Model& g) {
+  const int nf = m.mesh.num_faces();
+  const bool per_face_material = m.mesh.FM.size() == nf && nf > 0;
+  tg::Mesh gmesh;
+  gmesh.name = m.meta.name.empty() ? "mesh" : m.meta.name;
+  const bool index32 = ns > 65535;  // 65535 is the primitive restart value of 16-bit indices
+  for (int f0 = 0; f0 < nf;) {
+    const int material = per_face_material ? m.mesh.FM[face_order[f0]] : (m.materials.empty() ? -1 : 0);
+    int f1 = f0;
+    while (f1 < nf && (!per_face_material || m.mesh.FM[face_order[f1]] == material)) ++f1;
+    if (material >= static_cast<int>(m.materials.size())) throw InputError("face material index out of range");
+    tg::Primitive p = proto;
+    p.material = material;
+    if (index32) {
+      std::vector<std::uint32_t> idx;
+      idx.reserve(3 * (f1 - f0));
+      for (int i = f0; i < f1; ++i)
+        for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint32_t>(new_id[Fs(face_order[i], k)]));
+      p.indices = buf.accessor(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 1,
+                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    } else {
+      std::vector<std::uint16_t> idx;
+      idx.reserve(3 * (f1 - f0));
+      for (int i = f0; i < f1; ++i)
+        for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint16_t>(new_id[Fs(face_order[i], k)]));
+      p.indices = buf.accessor(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, 1,
+                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    }
+    gmesh.primitives.push_back(std::move(p));
+    f0 = f1;
+  }
+  g.meshes.push_back(std::move(gmesh));
+}
+
+// The joints as nodes 1 + j (rest transforms, labels and provenance in extras), children under
+// their parents and roots in the scene, and the skin (node 0 is the mesh) with its inverse bind
+// matrices.
+void add_skeleton(const Skeleton& s, BufferBuilder& buf, tg::Model& g, tg::Scene& scene) {
+  g.nodes[0].skin = 0;
+  for (int j = 0; j < s.size(); ++j) {
+    const Joint& jt = s.joints[j];
+    tg::Node n;
+    n.name = jt.name;
+    if (!jt.rest.t.isZero(0.0)) n.translation = {jt.rest.t.x(), jt.rest.t.y(), jt.rest.t.z()};
+    const Eigen::Quaterniond r = unit(jt.rest.r);
+    if (r.x() != 0 || r.y() != 0 || r.z() != 0 || r.w() != 1) n.rotation = {r.x(), r.y(), r.z(), r.w()};
+    if (!jt.rest.s.isOnes(0.0)) n.scale = {jt.rest.s.x(), jt.rest.s.y(), jt.rest.s.z()};
+    if (!jt.label.empty() || !jt.source_model.empty()) {
+      tg::Value::Object ex;
+      if (!jt.label.empty()) ex["label"] = tg::Value(jt.label);
+      if (!jt.source_model.empty()) ex["source_model"] = tg::Value(jt.source_model);
+      if (!jt.source_joint.empty()) ex["source_joint"] = tg::Value(jt.source_joint);
+      n.extras = tg::Value(std::move(ex));
+    }
+    g.nodes.push_back(std::move(n));
+  }
+  for (int j = 0; j < s.size(); ++j) {
+    const int p = s.joints[j].parent;
+    if (p >= 0) g.nodes[1 + p].children.push_back(1 + j);
+    else scene.nodes.push_back(1 + j);
+  }
+  tg::Skin skin;
+  skin.name = "skeleton";
+  for (int j = 0; j < s.size(); ++j) skin.joints.push_back(1 + j);
+  const auto roots = s.roots();
+  if (roots.size() == 1) skin.skeleton = 1 + roots[0];
+  std::vector<float> ib;
+  ib.reserve(16 * s.size());
+  for (const auto& jt : s.joints)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) ib.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : static_cast<float>(jt.inverse_bind(r, c)));
+  skin.inverseBindMatrices = buf.accessor(ib, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 16, 0);
+  g.skins.push_back(std::move(skin));
+}
+
+// The clips and source clips as animations on the joint nodes (node 1 + j is joint j);
+// identical key time lists share one accessor. A source clip is an ordinary animation marked with
+// its source in extras: viewers can play it, and the reader sorts it back into source_clips.
+void add_animations(const RiggedModel& m, BufferBuilder& buf, tg::Model& g) {
+  const Skeleton& s = m.skeleton;
+  std::map<std::vector<float>, int> time_accessor;
+  auto times_of = [&](const std::vector<double>& t) {
+    std::vector<float> f(t.size());
+    for (size_t i = 0; i < t.size(); ++i) {
+      f[i] = static_cast<float>(std::max(0.0, t[i]));
+      // Keys closer than float resolution must stay strictly increasing.
+      if (i && !(f[i] > f[i - 1])) f[i] = std::nextafter(f[i - 1], 1e30f);
+    }
+    auto it = time_accessor.find(f);
+    if (it != time_accessor.end()) return it->second;
+    const int a = buf.accessor(f, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0, true);
+    time_accessor.emplace(f, a);
+    return a;
+  };
+  auto interpolation_name = [](Interpolation i) {
+    return i == Interpolation::Step ? "STEP" : i == Interpolation::CubicSpline ? "CUBICSPLINE" : "LINEAR";
+  };
+  std::vector<std::pair<const Clip*, const std::string*>> all_clips;
+  for (const Clip& clip : m.clips) all_clips.emplace_back(&clip, nullptr);
+  for (const SourceClip& sc : m.source_clips) all_clips.emplace_back(&sc.clip, &sc.source);
+  for (const auto& [clip_ptr, source] : all_clips) {
+    const Clip& clip = *clip_ptr;
+    tg::Animation a;
+    a.name = source ? *source + ":" + clip.name : clip.name;
+    if (source) {
+      tg::Value::Object ex;
+      ex["chimera_source"] = tg::Value(*source);
+      ex["clip"] = tg::Value(clip.name);
+      a.extras = tg::Value(std::move(ex));
+    }
+    auto add = [&](int joint, const char* path, int input, int output, Interpolation interp) {
+      tg::AnimationSampler sm;
+      sm.input = input;
+      sm.output = output;
+      sm.interpolation = interpolation_name(interp);
+      a.samplers.push_back(sm);
+      tg::AnimationChannel ch;
+      ch.sampler = static_cast<int>(a.samplers.size()) - 1;
+      ch.target_node = 1 + joint;
+      ch.target_path = path;
+      a.channels.push_back(ch);
+    };
+    for (const auto& ch : clip.channels) {
+      if (ch.joint < 0 || ch.joint >= s.size()) continue;
+      for (int which = 0; which < 2; ++which) {
+        const Track<Eigen::Vector3d>& tr = which == 0 ? ch.translation : ch.scale;
+        if (tr.empty()) continue;
+        std::vector<float> out;
+        out.reserve(3 * tr.values.size());
+        for (const auto& v : tr.values)
+          for (int d = 0; d < 3; ++d) out.push_back(static_cast<float>(v[d]));
+        add(ch.joint, which == 0 ? "translation" : "scale", times_of(tr.times),
+            buf.accessor(out, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 3, 0), tr.interpolation);
+      }
+      if (!ch.rotation.empty()) {
+        const auto& tr = ch.rotation;
+        const bool cubic = tr.interpolation == Interpolation::CubicSpline;
+        std::vector<float> out;
+        out.reserve(4 * tr.values.size());
+        for (size_t i = 0; i < tr.values.size(); ++i) {
+          // Keyed values must be unit quaternions; spline tangents are free.
+          const Eigen::Quaterniond q = cubic && i % 3 != 1 ? tr.values[i] : unit(tr.values[i]);
+          out.insert(out.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()),
+                                 static_cast<float>(q.w())});
+        }
+        add(ch.joint, "rotation", times_of(tr.times),
+            buf.accessor(out, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, 0), tr.interpolation);
+      }
+    }
+    if (!a.channels.empty()) g.animations.push_back(std::move(a));  // glTF forbids empty animations
+  }
+}
+
 tg::Model build(const RiggedModel& m, int max_influences, bool entry_record) {
   tg::Model g;
   BufferBuilder buf(g);
@@ -217,39 +460,7 @@ tg::Model build(const RiggedModel& m, int max_influences, bool entry_record) {
     proto.attributes["COLOR_0"] =
         buf.accessor(col, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER);
 
-  if (rigged) {
-    const int cap = std::min(max_influences, std::max(1, chimera::max_influences(m.weights)));
-    const int slots = cap > 4 ? 8 : 4;
-    const auto top = top_influences(m.weights, cap);
-    std::vector<std::uint16_t> joints(static_cast<size_t>(ns) * slots, 0);
-    std::vector<float> weights(static_cast<size_t>(ns) * slots, 0.0f);
-    for (int i = 0; i < ns; ++i) {
-      std::vector<Influence> row = top[splits[order[i]].v];
-      if (row.empty()) row.push_back({0, 1.0});  // unweighted vertex: follow the first root
-      const auto w = exact_float_weights(row, slots);
-      for (int s = 0; s < static_cast<int>(row.size()) && s < slots; ++s) {
-        if (w[s] == 0.0f) continue;
-        joints[static_cast<size_t>(i) * slots + s] = static_cast<std::uint16_t>(row[s].joint);
-        weights[static_cast<size_t>(i) * slots + s] = w[s];
-      }
-    }
-    for (int set = 0; set * 4 < slots; ++set) {
-      std::vector<std::uint16_t> j4;
-      std::vector<float> w4;
-      j4.reserve(4 * ns);
-      w4.reserve(4 * ns);
-      for (int i = 0; i < ns; ++i)
-        for (int s = 0; s < 4; ++s) {
-          j4.push_back(joints[static_cast<size_t>(i) * slots + set * 4 + s]);
-          w4.push_back(weights[static_cast<size_t>(i) * slots + set * 4 + s]);
-        }
-      const std::string suffix = std::to_string(set);
-      proto.attributes["JOINTS_" + suffix] = buf.accessor(j4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
-                                                          4, TINYGLTF_TARGET_ARRAY_BUFFER);
-      proto.attributes["WEIGHTS_" + suffix] =
-          buf.accessor(w4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER);
-    }
-  }
+  if (rigged) add_skin_attributes(m.weights, max_influences, splits, order, buf, proto);
 
   // Faces grouped by material, in their order within each group; remembered for the part lists.
   std::vector<int> face_order(nf);
@@ -260,79 +471,9 @@ tg::Model build(const RiggedModel& m, int max_influences, bool entry_record) {
   std::vector<int> face_new(nf);
   for (int i = 0; i < nf; ++i) face_new[face_order[i]] = i;
 
-  // Images and the textures that materials use.
-  std::vector<int> texture_of(m.images.size(), -1), image_out(m.images.size(), -1);
-  for (size_t i = 0; i < m.images.size(); ++i) {
-    const Image& im = m.images[i];
-    tg::Image gi;
-    gi.name = im.name;
-    gi.mimeType = im.mime_type.empty() ? sniff_image_mime(im.bytes.data(), im.bytes.size()) : im.mime_type;
-    // An embedded image must say its type; an untyped blob would make the file invalid.
-    if (gi.mimeType.empty() || im.bytes.empty()) continue;
-    gi.bufferView = buf.view(im.bytes.data(), im.bytes.size(), 0);
-    image_out[i] = static_cast<int>(g.images.size());
-    g.images.push_back(std::move(gi));
-  }
-  for (const auto& mat : m.materials) {
-    tg::Material gm;
-    gm.name = mat.name;
-    gm.doubleSided = mat.double_sided;
-    auto& pbr = gm.pbrMetallicRoughness;
-    pbr.baseColorFactor.resize(4);
-    for (int c = 0; c < 4; ++c) pbr.baseColorFactor[c] = std::clamp(mat.base_color[c], 0.0, 1.0);
-    pbr.metallicFactor = std::clamp(mat.metallic, 0.0, 1.0);
-    pbr.roughnessFactor = std::clamp(mat.roughness, 0.0, 1.0);
-    // A texture needs TEXCOORD_0; without UVs the binding would be invalid, so it is left out.
-    const int img = mat.base_color_image;
-    if (has_uv && img >= 0 && img < static_cast<int>(m.images.size()) && image_out[img] >= 0) {
-      if (texture_of[img] < 0) {
-        if (g.samplers.empty()) {
-          tg::Sampler s;
-          s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-          s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-          s.wrapS = s.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
-          g.samplers.push_back(s);
-        }
-        tg::Texture t;
-        t.sampler = 0;
-        t.source = image_out[img];
-        g.textures.push_back(t);
-        texture_of[img] = static_cast<int>(g.textures.size()) - 1;
-      }
-      pbr.baseColorTexture.index = texture_of[img];
-    }
-    g.materials.push_back(std::move(gm));
-  }
+  add_materials(m, has_uv, buf, g);
 
-  tg::Mesh gmesh;
-  gmesh.name = m.meta.name.empty() ? "mesh" : m.meta.name;
-  const bool index32 = ns > 65535;  // 65535 is the primitive restart value of 16-bit indices
-  for (int f0 = 0; f0 < nf;) {
-    const int material = per_face_material ? mesh.FM[face_order[f0]] : (m.materials.empty() ? -1 : 0);
-    int f1 = f0;
-    while (f1 < nf && (!per_face_material || mesh.FM[face_order[f1]] == material)) ++f1;
-    if (material >= static_cast<int>(m.materials.size())) throw InputError("face material index out of range");
-    tg::Primitive p = proto;
-    p.material = material;
-    if (index32) {
-      std::vector<std::uint32_t> idx;
-      idx.reserve(3 * (f1 - f0));
-      for (int i = f0; i < f1; ++i)
-        for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint32_t>(new_id[Fs(face_order[i], k)]));
-      p.indices = buf.accessor(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 1,
-                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    } else {
-      std::vector<std::uint16_t> idx;
-      idx.reserve(3 * (f1 - f0));
-      for (int i = f0; i < f1; ++i)
-        for (int k = 0; k < 3; ++k) idx.push_back(static_cast<std::uint16_t>(new_id[Fs(face_order[i], k)]));
-      p.indices = buf.accessor(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, 1,
-                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    }
-    gmesh.primitives.push_back(std::move(p));
-    f0 = f1;
-  }
-  g.meshes.push_back(std::move(gmesh));
+  add_mesh(m, proto, face_order, new_id, Fs, ns, buf, g);
 
   // Nodes: 0 is the mesh, 1 + j is joint j.
   tg::Scene scene;
@@ -343,116 +484,9 @@ tg::Model build(const RiggedModel& m, int max_influences, bool entry_record) {
   scene.nodes.push_back(0);
   const Skeleton& s = m.skeleton;
   if (rigged) {
-    g.nodes[0].skin = 0;
-    for (int j = 0; j < s.size(); ++j) {
-      const Joint& jt = s.joints[j];
-      tg::Node n;
-      n.name = jt.name;
-      if (!jt.rest.t.isZero(0.0)) n.translation = {jt.rest.t.x(), jt.rest.t.y(), jt.rest.t.z()};
-      const Eigen::Quaterniond r = unit(jt.rest.r);
-      if (r.x() != 0 || r.y() != 0 || r.z() != 0 || r.w() != 1) n.rotation = {r.x(), r.y(), r.z(), r.w()};
-      if (!jt.rest.s.isOnes(0.0)) n.scale = {jt.rest.s.x(), jt.rest.s.y(), jt.rest.s.z()};
-      if (!jt.label.empty() || !jt.source_model.empty()) {
-        tg::Value::Object ex;
-        if (!jt.label.empty()) ex["label"] = tg::Value(jt.label);
-        if (!jt.source_model.empty()) ex["source_model"] = tg::Value(jt.source_model);
-        if (!jt.source_joint.empty()) ex["source_joint"] = tg::Value(jt.source_joint);
-        n.extras = tg::Value(std::move(ex));
-      }
-      g.nodes.push_back(std::move(n));
-    }
-    for (int j = 0; j < s.size(); ++j) {
-      const int p = s.joints[j].parent;
-      if (p >= 0) g.nodes[1 + p].children.push_back(1 + j);
-      else scene.nodes.push_back(1 + j);
-    }
-    tg::Skin skin;
-    skin.name = "skeleton";
-    for (int j = 0; j < s.size(); ++j) skin.joints.push_back(1 + j);
-    const auto roots = s.roots();
-    if (roots.size() == 1) skin.skeleton = 1 + roots[0];
-    std::vector<float> ib;
-    ib.reserve(16 * s.size());
-    for (const auto& jt : s.joints)
-      for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) ib.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : static_cast<float>(jt.inverse_bind(r, c)));
-    skin.inverseBindMatrices = buf.accessor(ib, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, 16, 0);
-    g.skins.push_back(std::move(skin));
+    add_skeleton(s, buf, g, scene);
 
-    // Animations; identical key time lists share one accessor.
-    std::map<std::vector<float>, int> time_accessor;
-    auto times_of = [&](const std::vector<double>& t) {
-      std::vector<float> f(t.size());
-      for (size_t i = 0; i < t.size(); ++i) {
-        f[i] = static_cast<float>(std::max(0.0, t[i]));
-        // Keys closer than float resolution must stay strictly increasing.
-        if (i && !(f[i] > f[i - 1])) f[i] = std::nextafter(f[i - 1], 1e30f);
-      }
-      auto it = time_accessor.find(f);
-      if (it != time_accessor.end()) return it->second;
-      const int a = buf.accessor(f, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, 1, 0, true);
-      time_accessor.emplace(f, a);
-      return a;
-    };
-    auto interpolation_name = [](Interpolation i) {
-      return i == Interpolation::Step ? "STEP" : i == Interpolation::CubicSpline ? "CUBICSPLINE" : "LINEAR";
-    };
-    // Source clips are ordinary animations marked with their source in extras: viewers can play
-    // them, and the reader sorts them back into RiggedModel::source_clips.
-    std::vector<std::pair<const Clip*, const std::string*>> all_clips;
-    for (const Clip& clip : m.clips) all_clips.emplace_back(&clip, nullptr);
-    for (const SourceClip& sc : m.source_clips) all_clips.emplace_back(&sc.clip, &sc.source);
-    for (const auto& [clip_ptr, source] : all_clips) {
-      const Clip& clip = *clip_ptr;
-      tg::Animation a;
-      a.name = source ? *source + ":" + clip.name : clip.name;
-      if (source) {
-        tg::Value::Object ex;
-        ex["chimera_source"] = tg::Value(*source);
-        ex["clip"] = tg::Value(clip.name);
-        a.extras = tg::Value(std::move(ex));
-      }
-      auto add = [&](int joint, const char* path, int input, int output, Interpolation interp) {
-        tg::AnimationSampler sm;
-        sm.input = input;
-        sm.output = output;
-        sm.interpolation = interpolation_name(interp);
-        a.samplers.push_back(sm);
-        tg::AnimationChannel ch;
-        ch.sampler = static_cast<int>(a.samplers.size()) - 1;
-        ch.target_node = 1 + joint;
-        ch.target_path = path;
-        a.channels.push_back(ch);
-      };
-      for (const auto& ch : clip.channels) {
-        if (ch.joint < 0 || ch.joint >= s.size()) continue;
-        for (int which = 0; which < 2; ++which) {
-          const Track<Eigen::Vector3d>& tr = which == 0 ? ch.translation : ch.scale;
-          if (tr.empty()) continue;
-          std::vector<float> out;
-          out.reserve(3 * tr.values.size());
-          for (const auto& v : tr.values)
-            for (int d = 0; d < 3; ++d) out.push_back(static_cast<float>(v[d]));
-          add(ch.joint, which == 0 ? "translation" : "scale", times_of(tr.times),
-              buf.accessor(out, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, 3, 0), tr.interpolation);
-        }
-        if (!ch.rotation.empty()) {
-          const auto& tr = ch.rotation;
-          const bool cubic = tr.interpolation == Interpolation::CubicSpline;
-          std::vector<float> out;
-          out.reserve(4 * tr.values.size());
-          for (size_t i = 0; i < tr.values.size(); ++i) {
-            // Keyed values must be unit quaternions; spline tangents are free.
-            const Eigen::Quaterniond q = cubic && i % 3 != 1 ? tr.values[i] : unit(tr.values[i]);
-            out.insert(out.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()),
-                                   static_cast<float>(q.w())});
-          }
-          add(ch.joint, "rotation", times_of(tr.times),
-              buf.accessor(out, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, 4, 0), tr.interpolation);
-        }
-      }
-      if (!a.channels.empty()) g.animations.push_back(std::move(a));  // glTF forbids empty animations
-    }
+    add_animations(m, buf, g);
   }
 
   // Metadata; part faces follow the material grouping above.
