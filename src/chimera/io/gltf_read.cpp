@@ -278,6 +278,124 @@ std::string unique_name(std::string name, std::set<std::string>& used) {
   return u;
 }
 
+// One mesh from the decoded blocks and pieces (corner tables index the per-vertex tables until
+// welding), the materials (a default one for pieces without), normals for blocks without, and,
+// with J joints, the weights with each block's skin joints mapped by skin_map to the skeleton's.
+void assemble_mesh(const tg::Model& g, const std::vector<Block>& blocks, const std::vector<Piece>& pieces,
+                   const std::map<int, std::vector<int>>& skin_map, int J, RiggedModel& m) {
+  Mesh& mesh = m.mesh;
+  std::vector<int> offset(blocks.size());
+  int nv = 0, nf = 0;
+  bool any_tc = false, any_n = false, any_c = false, any_mat = false, missing_mat = false;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    offset[i] = nv;
+    nv += static_cast<int>(blocks[i].V.rows());
+    any_tc |= blocks[i].has_tc;
+    any_n |= blocks[i].has_n;
+    any_c |= blocks[i].has_c;
+  }
+  for (const auto& p : pieces) {
+    nf += static_cast<int>(p.F.rows());
+    any_mat |= p.material >= 0;
+    missing_mat |= p.material < 0;
+  }
+  mesh.V.resize(nv, 3);
+  mesh.F.resize(nf, 3);
+  if (any_tc) mesh.TC = MatrixX2d::Zero(nv, 2);
+  if (any_n) mesh.N = MatrixX3d::Zero(nv, 3);
+  if (any_c) mesh.C = MatrixX4d::Ones(nv, 4);
+  std::vector<std::vector<Influence>> infl(J ? nv : 0);
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const Block& b = blocks[i];
+    const int o = offset[i], n = static_cast<int>(b.V.rows());
+    mesh.V.middleRows(o, n) = b.V;
+    if (b.has_tc) mesh.TC.middleRows(o, n) = b.TC;
+    if (b.has_n) mesh.N.middleRows(o, n) = b.N;
+    if (b.has_c) mesh.C.middleRows(o, n) = b.C;
+    if (J) {
+      const std::vector<int>* map = b.skin >= 0 ? &skin_map.at(b.skin) : nullptr;
+      for (int v = 0; v < n; ++v)
+        for (const auto& f : b.infl[v]) infl[o + v].push_back({map ? (*map)[f.joint] : f.joint, f.weight});
+    }
+  }
+  m.materials.reserve(g.materials.size() + 1);
+  for (size_t i = 0; i < g.materials.size(); ++i) m.materials.push_back(convert_material(g, g.materials[i], static_cast<int>(i)));
+  const int default_material = static_cast<int>(m.materials.size());
+  if (any_mat && missing_mat) m.materials.push_back(Material{"default"});
+  if (any_mat) mesh.FM.resize(nf);
+  int f0 = 0;
+  for (const auto& p : pieces) {
+    const int n = static_cast<int>(p.F.rows());
+    mesh.F.middleRows(f0, n) = (p.F.array() + offset[p.block]).matrix();
+    if (any_mat) mesh.FM.segment(f0, n).setConstant(p.material >= 0 ? p.material : default_material);
+    f0 += n;
+  }
+  if (any_tc) mesh.FTC = mesh.F;
+  if (any_n) {
+    mesh.FN = mesh.F;
+    // Blocks without normals get area-weighted ones from their own faces.
+    const MatrixX3d VN = vertex_normals(mesh.V, mesh.F);
+    for (size_t i = 0; i < blocks.size(); ++i)
+      if (!blocks[i].has_n) mesh.N.middleRows(offset[i], blocks[i].V.rows()) = VN.middleRows(offset[i], blocks[i].V.rows());
+  }
+  if (J) m.weights = make_weights(nv, J, infl);
+}
+
+// The animations: channels on joints (node_joint: node -> joint, folds per joint) become tracks;
+// morph weights and other nodes are not ours. A chimera source clip goes to m.source_clips by its
+// extras, the others to m.clips under unique names (three.js names unnamed clips the same way).
+void read_animations(const tg::Model& g, const std::map<int, int>& node_joint, const std::vector<Fold>& folds,
+                     RiggedModel& m) {
+  std::set<std::string> clip_names;
+  for (size_t ai = 0; ai < g.animations.size(); ++ai) {
+    const tg::Animation& a = g.animations[ai];
+    Clip clip;
+    std::map<int, size_t> channel_of;
+    for (size_t ci = 0; ci < a.channels.size(); ++ci) {
+      const auto& ch = a.channels[ci];
+      auto it = node_joint.find(ch.target_node);
+      if (it == node_joint.end()) continue;
+      if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
+      const int j = it->second;
+      auto [slot, inserted] = channel_of.emplace(j, clip.channels.size());
+      if (inserted) {
+        clip.channels.emplace_back();
+        clip.channels.back().joint = j;
+      }
+      const std::string who = "animation " + std::to_string(ai) + " channel " + std::to_string(ci);
+      read_channel(g, a, ch, who, folds[j], clip.channels[slot->second]);
+    }
+    if (clip.channels.empty()) continue;  // nothing of it moves the skeleton
+    if (a.extras.IsObject() && a.extras.Has("chimera_source") && a.extras.Get("chimera_source").IsString()) {
+      const auto& cn = a.extras.Has("clip") ? a.extras.Get("clip") : tg::Value();
+      clip.name = cn.IsString() ? cn.Get<std::string>() : a.name;
+      m.source_clips.push_back({a.extras.Get("chimera_source").Get<std::string>(), std::move(clip)});
+      continue;
+    }
+    // three.js names unnamed clips the same way, so viewers and the CLI agree.
+    clip.name = unique_name(a.name.empty() ? "animation_" + std::to_string(ai) : a.name, clip_names);
+    m.clips.push_back(std::move(clip));
+  }
+}
+
+// The metadata's part lists index the welded mesh and the skeleton: every face, joint and loop
+// vertex must exist.
+void check_part_indices(const RiggedModel& m) {
+  const int J = m.skeleton.size();
+  for (size_t i = 0; i < m.meta.parts.size(); ++i) {
+    const Part& p = m.meta.parts[i];
+    const std::string who = "scene extras chimera.parts[" + std::to_string(i) + "]";
+    for (int f : p.faces)
+      if (f >= m.mesh.num_faces()) fail(who + " refers to face " + std::to_string(f) + " of " + std::to_string(m.mesh.num_faces()));
+    for (int j : p.joints)
+      if (j >= J) fail(who + " refers to joint " + std::to_string(j) + " of " + std::to_string(J));
+    for (const auto& l : p.boundary_loops)
+      for (int v : l)
+        if (v >= m.mesh.num_vertices())
+          fail(who + " refers to vertex " + std::to_string(v) + " of " + std::to_string(m.mesh.num_vertices()));
+  }
+}
+
 RiggedModel convert(const tg::Model& g) {
   RiggedModel m;
   const Hierarchy h = build_hierarchy(g);
@@ -518,97 +636,11 @@ RiggedModel convert(const tg::Model& g) {
     b.infl.assign(b.V.rows(), std::vector<Influence>{Influence{j, 1.0}});
   }
 
-  // Assemble one mesh; corner tables index the per-vertex tables until welding.
-  Mesh& mesh = m.mesh;
-  std::vector<int> offset(blocks.size());
-  int nv = 0, nf = 0;
-  bool any_tc = false, any_n = false, any_c = false, any_mat = false, missing_mat = false;
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    offset[i] = nv;
-    nv += static_cast<int>(blocks[i].V.rows());
-    any_tc |= blocks[i].has_tc;
-    any_n |= blocks[i].has_n;
-    any_c |= blocks[i].has_c;
-  }
-  for (const auto& p : pieces) {
-    nf += static_cast<int>(p.F.rows());
-    any_mat |= p.material >= 0;
-    missing_mat |= p.material < 0;
-  }
-  mesh.V.resize(nv, 3);
-  mesh.F.resize(nf, 3);
-  if (any_tc) mesh.TC = MatrixX2d::Zero(nv, 2);
-  if (any_n) mesh.N = MatrixX3d::Zero(nv, 3);
-  if (any_c) mesh.C = MatrixX4d::Ones(nv, 4);
-  std::vector<std::vector<Influence>> infl(J ? nv : 0);
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    const Block& b = blocks[i];
-    const int o = offset[i], n = static_cast<int>(b.V.rows());
-    mesh.V.middleRows(o, n) = b.V;
-    if (b.has_tc) mesh.TC.middleRows(o, n) = b.TC;
-    if (b.has_n) mesh.N.middleRows(o, n) = b.N;
-    if (b.has_c) mesh.C.middleRows(o, n) = b.C;
-    if (J) {
-      const std::vector<int>* map = b.skin >= 0 ? &skin_map[b.skin] : nullptr;
-      for (int v = 0; v < n; ++v)
-        for (const auto& f : b.infl[v]) infl[o + v].push_back({map ? (*map)[f.joint] : f.joint, f.weight});
-    }
-  }
-  m.materials.reserve(g.materials.size() + 1);
-  for (size_t i = 0; i < g.materials.size(); ++i) m.materials.push_back(convert_material(g, g.materials[i], static_cast<int>(i)));
-  const int default_material = static_cast<int>(m.materials.size());
-  if (any_mat && missing_mat) m.materials.push_back(Material{"default"});
-  if (any_mat) mesh.FM.resize(nf);
-  int f0 = 0;
-  for (const auto& p : pieces) {
-    const int n = static_cast<int>(p.F.rows());
-    mesh.F.middleRows(f0, n) = (p.F.array() + offset[p.block]).matrix();
-    if (any_mat) mesh.FM.segment(f0, n).setConstant(p.material >= 0 ? p.material : default_material);
-    f0 += n;
-  }
-  if (any_tc) mesh.FTC = mesh.F;
-  if (any_n) {
-    mesh.FN = mesh.F;
-    // Blocks without normals get area-weighted ones from their own faces.
-    const MatrixX3d VN = vertex_normals(mesh.V, mesh.F);
-    for (size_t i = 0; i < blocks.size(); ++i)
-      if (!blocks[i].has_n) mesh.N.middleRows(offset[i], blocks[i].V.rows()) = VN.middleRows(offset[i], blocks[i].V.rows());
-  }
-  if (J) m.weights = make_weights(nv, J, infl);
+  assemble_mesh(g, blocks, pieces, skin_map, J, m);
 
   for (size_t i = 0; i < g.images.size(); ++i) m.images.push_back(convert_image(g, g.images[i], static_cast<int>(i)));
 
-  // Animations: channels on joints become tracks; morph weights and other nodes are not ours.
-  std::set<std::string> clip_names;
-  for (size_t ai = 0; ai < g.animations.size(); ++ai) {
-    const tg::Animation& a = g.animations[ai];
-    Clip clip;
-    std::map<int, size_t> channel_of;
-    for (size_t ci = 0; ci < a.channels.size(); ++ci) {
-      const auto& ch = a.channels[ci];
-      auto it = node_joint.find(ch.target_node);
-      if (it == node_joint.end()) continue;
-      if (ch.target_path != "translation" && ch.target_path != "rotation" && ch.target_path != "scale") continue;
-      const int j = it->second;
-      auto [slot, inserted] = channel_of.emplace(j, clip.channels.size());
-      if (inserted) {
-        clip.channels.emplace_back();
-        clip.channels.back().joint = j;
-      }
-      const std::string who = "animation " + std::to_string(ai) + " channel " + std::to_string(ci);
-      read_channel(g, a, ch, who, folds[j], clip.channels[slot->second]);
-    }
-    if (clip.channels.empty()) continue;  // nothing of it moves the skeleton
-    if (a.extras.IsObject() && a.extras.Has("chimera_source") && a.extras.Get("chimera_source").IsString()) {
-      const auto& cn = a.extras.Has("clip") ? a.extras.Get("clip") : tg::Value();
-      clip.name = cn.IsString() ? cn.Get<std::string>() : a.name;
-      m.source_clips.push_back({a.extras.Get("chimera_source").Get<std::string>(), std::move(clip)});
-      continue;
-    }
-    // three.js names unnamed clips the same way, so viewers and the CLI agree.
-    clip.name = unique_name(a.name.empty() ? "animation_" + std::to_string(ai) : a.name, clip_names);
-    m.clips.push_back(std::move(clip));
-  }
+  read_animations(g, node_joint, folds, m);
 
   if (scene >= 0) {
     const auto& ex = g.scenes[scene].extras;
@@ -621,18 +653,7 @@ RiggedModel convert(const tg::Model& g) {
   // Weld here rather than leave it to load_model: the metadata's part faces and boundary loops
   // index the welded mesh that was written.
   weld_model(m);
-  for (size_t i = 0; i < m.meta.parts.size(); ++i) {
-    const Part& p = m.meta.parts[i];
-    const std::string who = "scene extras chimera.parts[" + std::to_string(i) + "]";
-    for (int f : p.faces)
-      if (f >= m.mesh.num_faces()) fail(who + " refers to face " + std::to_string(f) + " of " + std::to_string(m.mesh.num_faces()));
-    for (int j : p.joints)
-      if (j >= J) fail(who + " refers to joint " + std::to_string(j) + " of " + std::to_string(J));
-    for (const auto& l : p.boundary_loops)
-      for (int v : l)
-        if (v >= m.mesh.num_vertices())
-          fail(who + " refers to vertex " + std::to_string(v) + " of " + std::to_string(m.mesh.num_vertices()));
-  }
+  check_part_indices(m);
   return m;
 }
 
