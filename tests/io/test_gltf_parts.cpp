@@ -7,6 +7,7 @@
 #include "chimera/core/status.hpp"
 #include "chimera/io/gltf_accessor.hpp"
 #include "chimera/io/gltf_container.hpp"
+#include "chimera/io/gltf_material.hpp"
 
 using namespace chimera;
 using namespace chimera::io;
@@ -81,4 +82,28 @@ TEST(GltfAccessor, NormalizedIntegersMapAsTheSpecificationSays) {
   g.accessors[0].count = 5;
   EXPECT_NE(thrown([&] { read_accessor(g, 0, "test"); }).find("accessor 0 (test)"), std::string::npos);
   EXPECT_NE(thrown([&] { read_accessor(g, 3, "weights"); }).find("refers to accessor 3"), std::string::npos);
+}
+
+TEST(GltfMaterial, FactorsAndTextureImageAreKeptAndBadIndicesNamed) {
+  tinygltf::Model g;
+  g.images.resize(1);
+  g.textures.resize(1);
+  g.textures[0].source = 0;
+  tinygltf::Material gm;
+  gm.name = "skin";
+  gm.pbrMetallicRoughness.baseColorFactor = {0.5, 0.25, 1.0, 1.0};
+  gm.pbrMetallicRoughness.metallicFactor = 0.0;
+  gm.pbrMetallicRoughness.roughnessFactor = 0.7;
+  gm.pbrMetallicRoughness.baseColorTexture.index = 0;
+  const Material m = convert_material(g, gm, 0);
+  EXPECT_EQ(m.name, "skin");
+  EXPECT_EQ(m.base_color, Eigen::Vector4d(0.5, 0.25, 1.0, 1.0));
+  EXPECT_DOUBLE_EQ(m.roughness, 0.7);
+  EXPECT_EQ(m.base_color_image, 0);
+  gm.pbrMetallicRoughness.baseColorTexture.index = 3;
+  EXPECT_NE(thrown([&] { convert_material(g, gm, 2); }).find("material 2 refers to texture 3"), std::string::npos);
+  // An image without data is an error naming it; PNG bytes are typed by their signature.
+  EXPECT_NE(thrown([&] { convert_image(g, g.images[0], 0); }).find("image 0 has no data"), std::string::npos);
+  g.images[0].image = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0};
+  EXPECT_EQ(convert_image(g, g.images[0], 0).mime_type, "image/png");
 }

@@ -26,6 +26,7 @@
 #include "chimera/io/formats.hpp"
 #include "chimera/io/gltf_accessor.hpp"
 #include "chimera/io/gltf_container.hpp"
+#include "chimera/io/gltf_material.hpp"
 #include "chimera/io/gltf_primitive.hpp"
 #include "chimera/io/gltf_extras.hpp"
 
@@ -234,48 +235,165 @@ void read_channel(const tg::Model& g, const tg::Animation& a, const tg::Animatio
 
 // ----------------------------------------------------------------------------------------------
 
-Material convert_material(const tg::Model& g, const tg::Material& gm, int index) {
-  Material m;
-  m.name = gm.name;
-  const auto& pbr = gm.pbrMetallicRoughness;
-  if (pbr.baseColorFactor.size() == 4)
-    m.base_color = Eigen::Vector4d(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2],
-                                   pbr.baseColorFactor[3]);
-  if (!m.base_color.allFinite()) fail("material " + std::to_string(index) + " has a non-finite base colour");
-  m.metallic = pbr.metallicFactor;
-  m.roughness = pbr.roughnessFactor;
-  m.double_sided = gm.doubleSided;
-  const int tex = pbr.baseColorTexture.index;
-  if (tex >= 0) {
-    if (tex >= static_cast<int>(g.textures.size()))
-      fail("material " + std::to_string(index) + " refers to texture " + std::to_string(tex) + ", which does not exist");
-    const int src = g.textures[tex].source;
-    if (src >= static_cast<int>(g.images.size()))
-      fail("texture " + std::to_string(tex) + " refers to image " + std::to_string(src) + ", which does not exist");
-    m.base_color_image = src;  // -1 when the image lives in an extension we do not read
-  }
-  return m;
-}
-
-Image convert_image(const tg::Model& g, const tg::Image& gi, int index) {
-  Image im;
-  im.name = gi.name;
-  if (gi.bufferView >= 0) {
-    size_t len = 0;
-    const unsigned char* p = view_data(g, gi.bufferView, "image " + std::to_string(index), &len);
-    im.bytes.assign(p, p + len);
-  } else {
-    im.bytes.assign(gi.image.begin(), gi.image.end());
-  }
-  if (im.bytes.empty()) fail("image " + std::to_string(index) + " has no data");
-  im.mime_type = gi.mimeType.empty() ? sniff_image_mime(im.bytes.data(), im.bytes.size()) : gi.mimeType;
-  return im;
-}
-
 std::string unique_name(std::string name, std::set<std::string>& used) {
   std::string u = name;
   for (int k = 2; !used.insert(u).second; ++k) u = name + "." + std::to_string(k);
   return u;
+}
+
+// The scene whose nodes are imported: the default one, else the first; -1 when there is none.
+int imported_scene(const tg::Model& g) {
+  int scene = g.defaultScene >= 0 ? g.defaultScene : (g.scenes.empty() ? -1 : 0);
+  if (scene >= static_cast<int>(g.scenes.size())) fail("default scene " + std::to_string(scene) + " does not exist");
+  return scene;
+}
+
+// The nodes of that scene (or, without one, of every root node), depth first.
+std::vector<int> scene_nodes(const tg::Model& g, const Hierarchy& h, int scene) {
+  const int num_nodes = static_cast<int>(g.nodes.size());
+  std::vector<int> roots;
+  if (scene >= 0) {
+    for (int r : g.scenes[scene].nodes) {
+      if (r < 0 || r >= num_nodes) fail("scene " + std::to_string(scene) + " refers to node " + std::to_string(r) + ", which does not exist");
+      roots.push_back(r);
+    }
+  } else {
+    for (int i = 0; i < num_nodes; ++i)
+      if (h.parent[i] < 0) roots.push_back(i);
+  }
+  std::vector<int> order;  // scene nodes, depth first
+  {
+    std::vector<int> stack(roots.rbegin(), roots.rend());
+    std::vector<char> seen(num_nodes, 0);
+    while (!stack.empty()) {
+      const int n = stack.back();
+      stack.pop_back();
+      if (seen[n]) continue;
+      seen[n] = 1;
+      order.push_back(n);
+      const auto& ch = g.nodes[n].children;
+      for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
+    }
+  }
+  return order;
+}
+
+// The skins whose joints are all joints of the skeleton (node_joint: node -> joint), each
+// mapped skin.joints index -> joint; the others' meshes are dropped.
+std::map<int, std::vector<int>> skins_joining(const tg::Model& g, const std::map<int, long long>& skin_vertices,
+                                              const std::map<int, int>& node_joint) {
+  std::map<int, std::vector<int>> skin_map;
+  for (const auto& [skin, count] : skin_vertices) {
+    std::vector<int> map;
+    bool ok = true;
+    for (int n : g.skins[skin].joints) {
+      auto it = node_joint.find(n);
+      if (it == node_joint.end()) {
+        ok = false;
+        break;
+      }
+      map.push_back(it->second);
+    }
+    if (ok) skin_map[skin] = map;
+  }
+  return skin_map;
+}
+
+// A node that instances a mesh, with its skin (-1: rigid).
+struct MeshInstance {
+  int node, mesh, skin;
+};
+
+// The primitives of the mesh instances (a skinned one only when its skin joins the skeleton:
+// skin_map). Primitives that share their attribute accessors (as this project's writer emits one
+// per material) share one vertex block, so vertex order survives a round trip.
+void decode_primitives(const tg::Model& g, const std::vector<MeshInstance>& instances,
+                       const std::map<int, std::vector<int>>& skin_map, std::vector<Block>& blocks,
+                       std::vector<Piece>& pieces) {
+  std::map<std::tuple<int, int, std::vector<int>>, int> block_of;
+  for (const auto& inst : instances) {
+    const bool skinned = inst.skin >= 0;
+    if (skinned && !skin_map.count(inst.skin)) continue;
+    const tg::Mesh& mesh = g.meshes[inst.mesh];
+    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+      const tg::Primitive& p = mesh.primitives[pi];
+      if (!is_triangle_mode(p.mode)) continue;  // points and lines are no surface
+      const std::string who = "mesh " + std::to_string(inst.mesh) + " primitive " + std::to_string(pi);
+      if (!p.attributes.count("POSITION")) fail(who + " has no POSITION attribute");
+      if (p.material >= static_cast<int>(g.materials.size()))
+        fail(who + " refers to material " + std::to_string(p.material) + ", which does not exist");
+      std::vector<int> key;
+      for (const char* a : {"POSITION", "NORMAL", "TEXCOORD_0", "COLOR_0", "JOINTS_0", "WEIGHTS_0", "JOINTS_1", "WEIGHTS_1"}) {
+        auto it = p.attributes.find(a);
+        key.push_back(it == p.attributes.end() ? -1 : it->second);
+      }
+      const auto bkey = std::make_tuple(skinned ? inst.skin : -1, skinned ? -1 : inst.node, key);
+      auto it = block_of.find(bkey);
+      int bi;
+      if (it != block_of.end()) {
+        bi = it->second;
+      } else {
+        Block b;
+        b.skin = skinned ? inst.skin : -1;
+        b.node = inst.node;
+        decode_block(g, p, who, skinned ? static_cast<int>(g.skins[inst.skin].joints.size()) : 0, b);
+        bi = static_cast<int>(blocks.size());
+        blocks.push_back(std::move(b));
+        block_of.emplace(bkey, bi);
+      }
+      Piece piece;
+      piece.block = bi;
+      piece.F = decode_faces(g, p, who, static_cast<int>(blocks[bi].V.rows()));
+      piece.material = p.material;
+      if (piece.F.rows()) pieces.push_back(std::move(piece));
+    }
+  }
+}
+
+// Bind space -> rest space per skin (see the top of this file): M = G_k IB_k of the joint k
+// carrying the most weight in that skin's blocks, snapped when axis aligned; an error when it is
+// singular. The chosen skin's inverse bind matrices (chosen_ib, per joint) become IB_j M^-1.
+std::map<int, Eigen::Matrix4d> bind_to_rest_transforms(const tg::Model& g, const std::vector<Block>& blocks,
+                                                       const std::map<int, std::vector<int>>& skin_map, int chosen,
+                                                       const std::vector<Eigen::Matrix4d>& chosen_ib, RiggedModel& m) {
+  const int J = m.skeleton.size();
+  const std::vector<Eigen::Matrix4d> G = J ? rest_global_transforms(m.skeleton) : std::vector<Eigen::Matrix4d>{};
+  std::map<int, Eigen::Matrix4d> bind_to_rest;
+  for (const auto& [skin, map] : skin_map) {
+    std::vector<double> total(map.size(), 0.0);
+    for (const auto& b : blocks)
+      if (b.skin == skin)
+        for (const auto& row : b.infl)
+          for (const auto& f : row) total[f.joint] += f.weight;
+    const int k = static_cast<int>(std::max_element(total.begin(), total.end()) - total.begin());
+    Eigen::Matrix4d ib = Eigen::Matrix4d::Identity();
+    if (skin == chosen) {
+      ib = chosen_ib[map[k]];
+    } else if (g.skins[skin].inverseBindMatrices >= 0) {
+      const Decoded d = read_accessor(g, g.skins[skin].inverseBindMatrices, "skin " + std::to_string(skin) + " inverseBindMatrices");
+      if (d.comps != 16 || d.count <= k) fail("skin " + std::to_string(skin) + " has too few inverse bind matrices");
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) ib(r, c) = d(k, c * 4 + r);
+    }
+    double size = 0;
+    for (const auto& b : blocks)
+      if (b.skin == skin) size = std::max(size, bounding_box(b.V).diagonal());
+    const Eigen::Matrix4d M = snap_axis_aligned(G[map[k]] * ib, size);
+    const double det = M.topLeftCorner<3, 3>().determinant();
+    if (!std::isfinite(det) || std::abs(det) < 1e-12)
+      fail("skin " + std::to_string(skin) + ": the inverse bind matrix of joint '" + m.skeleton.joints[map[k]].name +
+           "' is singular");
+    bind_to_rest[skin] = M;
+  }
+  if (chosen >= 0) {
+    const Eigen::Matrix4d Minv = bind_to_rest[chosen].inverse();
+    for (int j = 0; j < J; ++j) {
+      Eigen::Matrix4d ib = chosen_ib[j] * Minv;
+      ib.row(3) << 0, 0, 0, 1;
+      m.skeleton.joints[j].inverse_bind = ib;
+    }
+  }
+  return bind_to_rest;
 }
 
 // One mesh from the decoded blocks and pieces (corner tables index the per-vertex tables until
@@ -401,39 +519,12 @@ RiggedModel convert(const tg::Model& g) {
   const Hierarchy h = build_hierarchy(g);
   const int num_nodes = static_cast<int>(g.nodes.size());
 
-  // The scene whose nodes are imported: the default one, else the first, else every root node.
-  int scene = g.defaultScene >= 0 ? g.defaultScene : (g.scenes.empty() ? -1 : 0);
-  if (scene >= static_cast<int>(g.scenes.size())) fail("default scene " + std::to_string(scene) + " does not exist");
-  std::vector<int> roots;
-  if (scene >= 0) {
-    for (int r : g.scenes[scene].nodes) {
-      if (r < 0 || r >= num_nodes) fail("scene " + std::to_string(scene) + " refers to node " + std::to_string(r) + ", which does not exist");
-      roots.push_back(r);
-    }
-  } else {
-    for (int i = 0; i < num_nodes; ++i)
-      if (h.parent[i] < 0) roots.push_back(i);
-  }
-  std::vector<int> order;  // scene nodes, depth first
-  {
-    std::vector<int> stack(roots.rbegin(), roots.rend());
-    std::vector<char> seen(num_nodes, 0);
-    while (!stack.empty()) {
-      const int n = stack.back();
-      stack.pop_back();
-      if (seen[n]) continue;
-      seen[n] = 1;
-      order.push_back(n);
-      const auto& ch = g.nodes[n].children;
-      for (auto it = ch.rbegin(); it != ch.rend(); ++it) stack.push_back(*it);
-    }
-  }
+  // The scene whose nodes are imported, depth first.
+  const int scene = imported_scene(g);
+  const std::vector<int> order = scene_nodes(g, h, scene);
 
   // Mesh instances, and the vertices each skin carries.
-  struct Instance {
-    int node, mesh, skin;
-  };
-  std::vector<Instance> instances;
+  std::vector<MeshInstance> instances;
   std::map<int, long long> skin_vertices;
   for (int n : order) {
     const tg::Node& node = g.nodes[n];
@@ -525,103 +616,16 @@ RiggedModel convert(const tg::Model& g) {
   const int J = m.skeleton.size();
 
   // Per skin that joins the skeleton: skin.joints index -> joint.
-  std::map<int, std::vector<int>> skin_map;
-  if (chosen >= 0)
-    for (const auto& [skin, count] : skin_vertices) {
-      std::vector<int> map;
-      bool ok = true;
-      for (int n : g.skins[skin].joints) {
-        auto it = node_joint.find(n);
-        if (it == node_joint.end()) {
-          ok = false;
-          break;
-        }
-        map.push_back(it->second);
-      }
-      if (ok) skin_map[skin] = map;
-    }
+  const std::map<int, std::vector<int>> skin_map =
+      chosen >= 0 ? skins_joining(g, skin_vertices, node_joint) : std::map<int, std::vector<int>>{};
 
-  // Decode the primitives. Primitives that share their attribute accessors (as this project's
-  // writer emits one per material) share one vertex block, so vertex order survives a round trip.
   std::vector<Block> blocks;
   std::vector<Piece> pieces;
-  std::map<std::tuple<int, int, std::vector<int>>, int> block_of;
-  for (const auto& inst : instances) {
-    const bool skinned = inst.skin >= 0;
-    if (skinned && !skin_map.count(inst.skin)) continue;
-    const tg::Mesh& mesh = g.meshes[inst.mesh];
-    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
-      const tg::Primitive& p = mesh.primitives[pi];
-      if (!is_triangle_mode(p.mode)) continue;  // points and lines are no surface
-      const std::string who = "mesh " + std::to_string(inst.mesh) + " primitive " + std::to_string(pi);
-      if (!p.attributes.count("POSITION")) fail(who + " has no POSITION attribute");
-      if (p.material >= static_cast<int>(g.materials.size()))
-        fail(who + " refers to material " + std::to_string(p.material) + ", which does not exist");
-      std::vector<int> key;
-      for (const char* a : {"POSITION", "NORMAL", "TEXCOORD_0", "COLOR_0", "JOINTS_0", "WEIGHTS_0", "JOINTS_1", "WEIGHTS_1"}) {
-        auto it = p.attributes.find(a);
-        key.push_back(it == p.attributes.end() ? -1 : it->second);
-      }
-      const auto bkey = std::make_tuple(skinned ? inst.skin : -1, skinned ? -1 : inst.node, key);
-      auto it = block_of.find(bkey);
-      int bi;
-      if (it != block_of.end()) {
-        bi = it->second;
-      } else {
-        Block b;
-        b.skin = skinned ? inst.skin : -1;
-        b.node = inst.node;
-        decode_block(g, p, who, skinned ? static_cast<int>(g.skins[inst.skin].joints.size()) : 0, b);
-        bi = static_cast<int>(blocks.size());
-        blocks.push_back(std::move(b));
-        block_of.emplace(bkey, bi);
-      }
-      Piece piece;
-      piece.block = bi;
-      piece.F = decode_faces(g, p, who, static_cast<int>(blocks[bi].V.rows()));
-      piece.material = p.material;
-      if (piece.F.rows()) pieces.push_back(std::move(piece));
-    }
-  }
+  decode_primitives(g, instances, skin_map, blocks, pieces);
   if (pieces.empty()) fail("empty mesh: no triangles in the scene");
 
   // Bind space -> rest space per skin (see the top of this file).
-  const std::vector<Eigen::Matrix4d> G = J ? rest_global_transforms(m.skeleton) : std::vector<Eigen::Matrix4d>{};
-  std::map<int, Eigen::Matrix4d> bind_to_rest;
-  for (const auto& [skin, map] : skin_map) {
-    std::vector<double> total(map.size(), 0.0);
-    for (const auto& b : blocks)
-      if (b.skin == skin)
-        for (const auto& row : b.infl)
-          for (const auto& f : row) total[f.joint] += f.weight;
-    const int k = static_cast<int>(std::max_element(total.begin(), total.end()) - total.begin());
-    Eigen::Matrix4d ib = Eigen::Matrix4d::Identity();
-    if (skin == chosen) {
-      ib = chosen_ib[map[k]];
-    } else if (g.skins[skin].inverseBindMatrices >= 0) {
-      const Decoded d = read_accessor(g, g.skins[skin].inverseBindMatrices, "skin " + std::to_string(skin) + " inverseBindMatrices");
-      if (d.comps != 16 || d.count <= k) fail("skin " + std::to_string(skin) + " has too few inverse bind matrices");
-      for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) ib(r, c) = d(k, c * 4 + r);
-    }
-    double size = 0;
-    for (const auto& b : blocks)
-      if (b.skin == skin) size = std::max(size, bounding_box(b.V).diagonal());
-    const Eigen::Matrix4d M = snap_axis_aligned(G[map[k]] * ib, size);
-    const double det = M.topLeftCorner<3, 3>().determinant();
-    if (!std::isfinite(det) || std::abs(det) < 1e-12)
-      fail("skin " + std::to_string(skin) + ": the inverse bind matrix of joint '" + m.skeleton.joints[map[k]].name +
-           "' is singular");
-    bind_to_rest[skin] = M;
-  }
-  if (chosen >= 0) {
-    const Eigen::Matrix4d Minv = bind_to_rest[chosen].inverse();
-    for (int j = 0; j < J; ++j) {
-      Eigen::Matrix4d ib = chosen_ib[j] * Minv;
-      ib.row(3) << 0, 0, 0, 1;
-      m.skeleton.joints[j].inverse_bind = ib;
-    }
-  }
+  std::map<int, Eigen::Matrix4d> bind_to_rest = bind_to_rest_transforms(g, blocks, skin_map, chosen, chosen_ib, m);
   for (auto& b : blocks) transform_block(b, b.skin >= 0 ? bind_to_rest[b.skin] : h.world[b.node]);
 
   // Rigid mesh nodes in a rigged model follow their nearest joint ancestor (else the first root).
