@@ -47,6 +47,86 @@ Eigen::Vector2d chebyshev_centre(const std::vector<Eigen::Vector2d>& poly, doubl
   }
   return best;
 }
+
+// A carvable piece's voxel grid (spacing h, over its bounding box, in its rest frame).
+struct Grid {
+  int piece = 0;
+  Box box;
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+};
+
+// A voxel that may be carved: its grid, index and centre (rest frame).
+struct Cand {
+  int grid;
+  Eigen::Vector3i v;
+  Eigen::Vector3d q;
+};
+
+// The voxels of grid gi inside the closed piece `torso` (parity of the crossings of a column
+// along y, triangles binned by column) and at least `need` from its surface (measured to surface
+// samples no farther apart than h / 2, so conservatively), appended to cand. Sets g's box and
+// dims; true when any voxel qualified.
+bool add_carvable_voxels(const Mesh& torso, double h, double need, int gi, Grid& g, std::vector<Cand>& cand) {
+  g.box = bounding_box(torso.V);
+  const Box& box = g.box;
+  g.dims = ((box.size() / h).array().ceil().cast<int>() + 1).matrix();
+  const Eigen::Vector3i dims = g.dims;
+  // Column crossings along y for inside tests, triangles binned by column.
+  std::vector<std::vector<int>> bins(static_cast<size_t>(dims.x()) * dims.z());
+  for (int f = 0; f < torso.F.rows(); ++f) {
+    Eigen::Vector3d lo = torso.V.row(torso.F(f, 0)), hi = lo;
+    for (int c = 1; c < 3; ++c) {
+      lo = lo.cwiseMin(torso.V.row(torso.F(f, c)).transpose());
+      hi = hi.cwiseMax(torso.V.row(torso.F(f, c)).transpose());
+    }
+    const int i0 = std::max(0, int(std::floor((lo.x() - box.min.x()) / h - 0.5)));
+    const int i1 = std::min(dims.x() - 1, int(std::ceil((hi.x() - box.min.x()) / h - 0.5)));
+    const int k0 = std::max(0, int(std::floor((lo.z() - box.min.z()) / h - 0.5)));
+    const int k1 = std::min(dims.z() - 1, int(std::ceil((hi.z() - box.min.z()) / h - 0.5)));
+    for (int i = i0; i <= i1; ++i)
+      for (int k = k0; k <= k1; ++k) bins[i * dims.z() + k].push_back(f);
+  }
+  // Surface samples no farther apart than h / 2, for a conservative distance to the surface.
+  const double s = h / 2;
+  std::vector<Eigen::Vector3d> samples;
+  for (int f = 0; f < torso.F.rows(); ++f) {
+    const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
+    const double e = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+    const int n = std::max(1, int(std::ceil(e / s)));
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) samples.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+  }
+  MatrixX3d S(samples.size(), 3);
+  for (size_t i = 0; i < samples.size(); ++i) S.row(i) = samples[i].transpose();
+  const PointIndex index(S);
+  bool any = false;
+  for (int i = 0; i < dims.x(); ++i)
+    for (int k = 0; k < dims.z(); ++k) {
+      // A slightly irrational offset keeps the ray off edges and vertices.
+      const double px = box.min.x() + h * (i + 0.5) + 1e-7 * h, pz = box.min.z() + h * (k + 0.5) + 1.3e-7 * h;
+      std::vector<double> ys;
+      for (int f : bins[i * dims.z() + k]) {
+        const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
+        const double d = (b.x() - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (b.z() - a.z());
+        if (std::abs(d) < 1e-300) continue;
+        const double u = ((px - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (pz - a.z())) / d;
+        const double v = ((b.x() - a.x()) * (pz - a.z()) - (px - a.x()) * (b.z() - a.z())) / d;
+        if (u < 0 || v < 0 || u + v > 1) continue;
+        ys.push_back(a.y() + u * (b.y() - a.y()) + v * (c.y() - a.y()));
+      }
+      std::sort(ys.begin(), ys.end());
+      for (int j = 0; j < dims.y(); ++j) {
+        const Eigen::Vector3d q = box.min + h * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+        const auto above = std::upper_bound(ys.begin(), ys.end(), q.y()) - ys.begin();
+        if (above % 2 == 0) continue;
+        if (std::sqrt(index.nearest(q).second) < need) continue;
+        cand.push_back({gi, Eigen::Vector3i(i, j, k), q});
+        any = true;
+      }
+    }
+  return any;
+}
+
 }  // namespace
 
 Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
@@ -90,83 +170,14 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
   res.voxel = h;
   res.grid_origin = torso_box.min;
   const double hv = h * h * h;
-  struct Grid {
-    int piece = 0;
-    Box box;
-    Eigen::Vector3i dims = Eigen::Vector3i::Zero();
-  };
   std::vector<Grid> grids;
-  struct Cand {
-    int grid;
-    Eigen::Vector3i v;
-    Eigen::Vector3d q;  // centre, rest frame
-  };
   std::vector<Cand> cand;
   const double need = o.min_wall + h * std::sqrt(3.0) / 2 + h / 2;
   for (size_t p = 0; p < pieces.size(); ++p) {
     if (p > 0 && !(o.carve_min_fraction >= 0 && mp[p].volume >= o.carve_min_fraction * total)) continue;
-    const Mesh& torso = pieces[p];
     Grid g;
     g.piece = static_cast<int>(p);
-    g.box = bounding_box(torso.V);
-    const Box& box = g.box;
-    g.dims = ((box.size() / h).array().ceil().cast<int>() + 1).matrix();
-    const Eigen::Vector3i dims = g.dims;
-    // Column crossings along y for inside tests, triangles binned by column.
-    std::vector<std::vector<int>> bins(static_cast<size_t>(dims.x()) * dims.z());
-    for (int f = 0; f < torso.F.rows(); ++f) {
-      Eigen::Vector3d lo = torso.V.row(torso.F(f, 0)), hi = lo;
-      for (int c = 1; c < 3; ++c) {
-        lo = lo.cwiseMin(torso.V.row(torso.F(f, c)).transpose());
-        hi = hi.cwiseMax(torso.V.row(torso.F(f, c)).transpose());
-      }
-      const int i0 = std::max(0, int(std::floor((lo.x() - box.min.x()) / h - 0.5)));
-      const int i1 = std::min(dims.x() - 1, int(std::ceil((hi.x() - box.min.x()) / h - 0.5)));
-      const int k0 = std::max(0, int(std::floor((lo.z() - box.min.z()) / h - 0.5)));
-      const int k1 = std::min(dims.z() - 1, int(std::ceil((hi.z() - box.min.z()) / h - 0.5)));
-      for (int i = i0; i <= i1; ++i)
-        for (int k = k0; k <= k1; ++k) bins[i * dims.z() + k].push_back(f);
-    }
-    // Surface samples no farther apart than h / 2, for a conservative distance to the surface.
-    const double s = h / 2;
-    std::vector<Eigen::Vector3d> samples;
-    for (int f = 0; f < torso.F.rows(); ++f) {
-      const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
-      const double e = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
-      const int n = std::max(1, int(std::ceil(e / s)));
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; i + j <= n; ++j) samples.push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
-    }
-    MatrixX3d S(samples.size(), 3);
-    for (size_t i = 0; i < samples.size(); ++i) S.row(i) = samples[i].transpose();
-    const PointIndex index(S);
-    const int gi = static_cast<int>(grids.size());
-    bool any = false;
-    for (int i = 0; i < dims.x(); ++i)
-      for (int k = 0; k < dims.z(); ++k) {
-        // A slightly irrational offset keeps the ray off edges and vertices.
-        const double px = box.min.x() + h * (i + 0.5) + 1e-7 * h, pz = box.min.z() + h * (k + 0.5) + 1.3e-7 * h;
-        std::vector<double> ys;
-        for (int f : bins[i * dims.z() + k]) {
-          const Eigen::Vector3d a = torso.V.row(torso.F(f, 0)), b = torso.V.row(torso.F(f, 1)), c = torso.V.row(torso.F(f, 2));
-          const double d = (b.x() - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (b.z() - a.z());
-          if (std::abs(d) < 1e-300) continue;
-          const double u = ((px - a.x()) * (c.z() - a.z()) - (c.x() - a.x()) * (pz - a.z())) / d;
-          const double v = ((b.x() - a.x()) * (pz - a.z()) - (px - a.x()) * (b.z() - a.z())) / d;
-          if (u < 0 || v < 0 || u + v > 1) continue;
-          ys.push_back(a.y() + u * (b.y() - a.y()) + v * (c.y() - a.y()));
-        }
-        std::sort(ys.begin(), ys.end());
-        for (int j = 0; j < dims.y(); ++j) {
-          const Eigen::Vector3d q = box.min + h * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
-          const auto above = std::upper_bound(ys.begin(), ys.end(), q.y()) - ys.begin();
-          if (above % 2 == 0) continue;
-          if (std::sqrt(index.nearest(q).second) < need) continue;
-          cand.push_back({gi, Eigen::Vector3i(i, j, k), q});
-          any = true;
-        }
-      }
-    if (any) grids.push_back(g);
+    if (add_carvable_voxels(pieces[p], h, need, static_cast<int>(grids.size()), g, cand)) grids.push_back(g);
   }
   res.candidates = static_cast<int>(cand.size());
   // Carving state.
