@@ -127,6 +127,56 @@ bool add_carvable_voxels(const Mesh& torso, double h, double need, int gi, Grid&
   return any;
 }
 
+// The void of grid `gr` (spacing h) as a surface: the boundary faces of its carved voxels, each
+// voxel face whose neighbour is not carved, outward (from carved to kept), corners shared.
+template <class IsCarved>
+Mesh carved_void_surface(const Grid& grid, int gr, const std::vector<Cand>& cand, const std::vector<char>& carved,
+                         double h, const IsCarved& is_carved) {
+  const Eigen::Vector3i& dims = grid.dims;
+  std::unordered_map<long long, int> corner;
+  std::vector<Eigen::Vector3d> P;
+  std::vector<Eigen::Vector3i> T;
+  auto vid = [&](int i, int j, int k) {
+    const long long kk = (static_cast<long long>(i) * (dims.y() + 2) + j) * (dims.z() + 2) + k;
+    auto it = corner.find(kk);
+    if (it != corner.end()) return it->second;
+    P.push_back(grid.box.min + h * Eigen::Vector3d(i, j, k));
+    return corner[kk] = static_cast<int>(P.size()) - 1;
+  };
+  for (int c = 0; c < static_cast<int>(cand.size()); ++c) {
+    if (!carved[c] || cand[c].grid != gr) continue;
+    for (int ax = 0; ax < 3; ++ax)
+      for (int side = 0; side < 2; ++side) {
+        Eigen::Vector3i nb = cand[c].v;
+        nb[ax] += side ? 1 : -1;
+        if (is_carved(gr, nb.x(), nb.y(), nb.z())) continue;
+        const int b1 = (ax + 1) % 3, b2 = (ax + 2) % 3;
+        int quad[4];
+        const int off[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        for (int q = 0; q < 4; ++q) {
+          Eigen::Vector3i p = cand[c].v;
+          p[ax] += side;
+          p[b1] += off[q][0];
+          p[b2] += off[q][1];
+          quad[q] = vid(p.x(), p.y(), p.z());
+        }
+        if (side) {
+          T.emplace_back(quad[0], quad[1], quad[2]);
+          T.emplace_back(quad[0], quad[2], quad[3]);
+        } else {
+          T.emplace_back(quad[0], quad[2], quad[1]);
+          T.emplace_back(quad[0], quad[3], quad[2]);
+        }
+      }
+  }
+  Mesh vm;
+  vm.V.resize(P.size(), 3);
+  for (size_t i = 0; i < P.size(); ++i) vm.V.row(i) = P[i].transpose();
+  vm.F.resize(T.size(), 3);
+  for (size_t i = 0; i < T.size(); ++i) vm.F.row(i) = T[i].transpose();
+  return vm;
+}
+
 }  // namespace
 
 Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::vector<PiecePose>& poses,
@@ -333,50 +383,9 @@ Result<BalanceResult> balance_poses(const std::vector<Mesh>& pieces, const std::
   // The voids: boundary faces of each piece's carved voxels, outward (from carved to kept).
   res.voids.assign(pieces.size(), Mesh{});
   for (int gr = 0; gr < G; ++gr) {
-    const Grid& grid = grids[gr];
-    const Eigen::Vector3i& dims = grid.dims;
-    std::unordered_map<long long, int> corner;
-    std::vector<Eigen::Vector3d> P;
-    std::vector<Eigen::Vector3i> T;
-    auto vid = [&](int i, int j, int k) {
-      const long long kk = (static_cast<long long>(i) * (dims.y() + 2) + j) * (dims.z() + 2) + k;
-      auto it = corner.find(kk);
-      if (it != corner.end()) return it->second;
-      P.push_back(grid.box.min + h * Eigen::Vector3d(i, j, k));
-      return corner[kk] = static_cast<int>(P.size()) - 1;
-    };
-    for (int c = 0; c < N; ++c) {
-      if (!carved[c] || cand[c].grid != gr) continue;
-      res.carved.push_back({grid.piece, cand[c].v});
-      for (int ax = 0; ax < 3; ++ax)
-        for (int side = 0; side < 2; ++side) {
-          Eigen::Vector3i nb = cand[c].v;
-          nb[ax] += side ? 1 : -1;
-          if (is_carved(gr, nb.x(), nb.y(), nb.z())) continue;
-          const int b1 = (ax + 1) % 3, b2 = (ax + 2) % 3;
-          int quad[4];
-          const int off[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-          for (int q = 0; q < 4; ++q) {
-            Eigen::Vector3i p = cand[c].v;
-            p[ax] += side;
-            p[b1] += off[q][0];
-            p[b2] += off[q][1];
-            quad[q] = vid(p.x(), p.y(), p.z());
-          }
-          if (side) {
-            T.emplace_back(quad[0], quad[1], quad[2]);
-            T.emplace_back(quad[0], quad[2], quad[3]);
-          } else {
-            T.emplace_back(quad[0], quad[2], quad[1]);
-            T.emplace_back(quad[0], quad[3], quad[2]);
-          }
-        }
-    }
-    Mesh& vm = res.voids[grid.piece];
-    vm.V.resize(P.size(), 3);
-    for (size_t i = 0; i < P.size(); ++i) vm.V.row(i) = P[i].transpose();
-    vm.F.resize(T.size(), 3);
-    for (size_t i = 0; i < T.size(); ++i) vm.F.row(i) = T[i].transpose();
+    for (int c = 0; c < N; ++c)
+      if (carved[c] && cand[c].grid == gr) res.carved.push_back({grids[gr].piece, cand[c].v});
+    res.voids[grids[gr].piece] = carved_void_surface(grids[gr], gr, cand, carved, h, is_carved);
   }
   res.carved_volume = n_carved * hv;
   return res;
