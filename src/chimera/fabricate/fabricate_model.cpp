@@ -100,20 +100,54 @@ Eigen::Vector3d mirror_x(const Eigen::Vector3d& p) { return Eigen::Vector3d(-p.x
 }  // namespace
 
 namespace {
+// The input errors fabricate reports before any work: no skeleton or weights, no poses, and
+// --keep-joint, --joint or --drop-pose naming what is not there.
+Status check_fabrication_input(const RiggedModel& input, const PoseSet& input_poses, const FabricateOptions& o) {
+  if (!input.rigged() || input.weights.rows() != input.mesh.num_vertices())
+    return bad_input("", "the model has no skeleton and skin weights to fabricate joints from");
+  if (input_poses.key.empty()) return bad_input("", "no poses: the model has no clip and no --poses file was given");
+  const Skeleton& sk = input.skeleton;
+  for (const auto& n : o.keep_joints)
+    if (sk.find(n) < 0) return bad_input("", "--keep-joint: no joint named '" + n + "'");
+  for (const auto& [n, t] : o.joint_types)
+    if (sk.find(n) < 0) return bad_input("", "--joint: no joint named '" + n + "'");
+  for (int k : o.drop_poses)
+    if (k < 0 || k >= static_cast<int>(input_poses.key.size()))
+      return bad_input("", "--drop-pose " + std::to_string(k) + ": there are " + std::to_string(input_poses.key.size()) +
+                               " poses (0-based)");
+  return {};
+}
+
+// Each joint's mirror partner across x = 0: the joint on the other side nearest to its mirror
+// image, within tol; only mutual pairs count, and joints within tol / 3 of the plane have none.
+// -1 where there is no partner.
+std::vector<int> mutual_mirrors(const std::vector<Eigen::Vector3d>& origin, double tol) {
+  const int J = static_cast<int>(origin.size());
+  std::vector<int> mirror(J, -1);
+  for (int j = 0; j < J; ++j) {
+    if (std::abs(origin[j].x()) < tol / 3) continue;
+    int best = -1;
+    double bd = tol;
+    for (int k = 0; k < J; ++k) {
+      if (k == j || (origin[k].x() > 0) == (origin[j].x() > 0)) continue;
+      const double d = (mirror_x(origin[j]) - origin[k]).norm();
+      if (d < bd) {
+        bd = d;
+        best = k;
+      }
+    }
+    mirror[j] = best;
+  }
+  std::vector<int> out(J, -1);
+  for (int j = 0; j < J; ++j)
+    if (mirror[j] >= 0 && mirror[mirror[j]] == j) out[j] = mirror[j];
+  return out;
+}
+
 Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet& input_poses, const FabricateOptions& o) {
   {
-    if (!input.rigged() || input.weights.rows() != input.mesh.num_vertices())
-      return bad_input("", "the model has no skeleton and skin weights to fabricate joints from");
-    if (input_poses.key.empty()) return bad_input("", "no poses: the model has no clip and no --poses file was given");
+    if (Status st = check_fabrication_input(input, input_poses, o); !st) return st.error();
     const Skeleton& sk = input.skeleton;
-    for (const auto& n : o.keep_joints)
-      if (sk.find(n) < 0) return bad_input("", "--keep-joint: no joint named '" + n + "'");
-    for (const auto& [n, t] : o.joint_types)
-      if (sk.find(n) < 0) return bad_input("", "--joint: no joint named '" + n + "'");
-    for (int k : o.drop_poses)
-      if (k < 0 || k >= static_cast<int>(input_poses.key.size()))
-        return bad_input("", "--drop-pose " + std::to_string(k) + ": there are " + std::to_string(input_poses.key.size()) +
-                                 " poses (0-based)");
     FabricationResult res;
     auto t0 = Clock::now();
     auto lap = [&](const std::string& step) {
@@ -176,23 +210,8 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
         facts[part.joints.front()].critical = true;
         facts[part.joints.front()].part = part.label;
       }
-    const double tol_mirror = 0.03 * o.height_mm;
-    for (int j = 0; j < J; ++j) {
-      if (std::abs(origin[j].x()) < tol_mirror / 3) continue;
-      int best = -1;
-      double bd = tol_mirror;
-      for (int k = 0; k < J; ++k) {
-        if (k == j || (origin[k].x() > 0) == (origin[j].x() > 0)) continue;
-        const double d = (mirror_x(origin[j]) - origin[k]).norm();
-        if (d < bd) {
-          bd = d;
-          best = k;
-        }
-      }
-      facts[j].mirror = best;
-    }
-    for (int j = 0; j < J; ++j)  // only mutual pairs
-      if (facts[j].mirror >= 0 && facts[facts[j].mirror].mirror != j) facts[j].mirror = -1;
+    const std::vector<int> mirror = mutual_mirrors(origin, 0.03 * o.height_mm);
+    for (int j = 0; j < J; ++j) facts[j].mirror = mirror[j];
     // Bone directions and cross-sections.
     std::vector<Eigen::Vector3d> dir(J, Eigen::Vector3d::UnitY());
     for (int j = 0; j < J; ++j) {
