@@ -144,6 +144,39 @@ std::vector<int> mutual_mirrors(const std::vector<Eigen::Vector3d>& origin, doub
   return out;
 }
 
+// What fabricate knows of each joint of the print-scaled skeleton (origin: its rest positions,
+// V the scaled mesh): its motion extent rho over the motion poses (paper section 5.1, Eq. 4),
+// the weighted sphere fit, whether the user kept it, whether it starts a labelled part
+// (critical) and its mirror partner.
+std::vector<JointFacts> joint_facts(const RiggedModel& input, const Skeleton& skel, const MatrixX3d& V,
+                                    const std::vector<Eigen::Vector3d>& origin, const std::vector<Pose>& motion,
+                                    const FabricateOptions& o) {
+  const int J = skel.size();
+  std::vector<JointFacts> facts(J);
+  const auto rho = motion_extent(skel, motion);
+  for (int j = 0; j < J; ++j) {
+    facts[j].rho = rho[j];
+    facts[j].poses = static_cast<int>(motion.size());
+    facts[j].sphere = fit_joint_sphere(V, input.weights, j, origin[j]);
+    facts[j].user = std::find(o.keep_joints.begin(), o.keep_joints.end(), skel.joints[j].name) != o.keep_joints.end();
+    const int p = skel.joints[j].parent;
+    const std::string& lab = skel.joints[j].label;
+    if (p >= 0 && !lab.empty() && lab != "torso" && lab != skel.joints[p].label) {
+      facts[j].critical = true;
+      facts[j].part = lab;
+    }
+  }
+  for (const auto& part : input.meta.parts)
+    if (!part.joints.empty() && part.label != "torso" && part.joints.front() >= 0 && part.joints.front() < J &&
+        skel.joints[part.joints.front()].parent >= 0) {
+      facts[part.joints.front()].critical = true;
+      facts[part.joints.front()].part = part.label;
+    }
+  const std::vector<int> mirror = mutual_mirrors(origin, 0.03 * o.height_mm);
+  for (int j = 0; j < J; ++j) facts[j].mirror = mirror[j];
+  return facts;
+}
+
 Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet& input_poses, const FabricateOptions& o) {
   {
     if (Status st = check_fabrication_input(input, input_poses, o); !st) return st.error();
@@ -190,28 +223,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
     std::vector<Eigen::Vector3d> origin(J);
     for (int j = 0; j < J; ++j) origin[j] = rest_G[j].topRightCorner<3, 1>();
     auto children = [&](int j) { return skel.children(j); };
-    std::vector<JointFacts> facts(J);
-    const auto rho = motion_extent(skel, motion);
-    for (int j = 0; j < J; ++j) {
-      facts[j].rho = rho[j];
-      facts[j].poses = static_cast<int>(motion.size());
-      facts[j].sphere = fit_joint_sphere(V, input.weights, j, origin[j]);
-      facts[j].user = std::find(o.keep_joints.begin(), o.keep_joints.end(), skel.joints[j].name) != o.keep_joints.end();
-      const int p = skel.joints[j].parent;
-      const std::string& lab = skel.joints[j].label;
-      if (p >= 0 && !lab.empty() && lab != "torso" && lab != skel.joints[p].label) {
-        facts[j].critical = true;
-        facts[j].part = lab;
-      }
-    }
-    for (const auto& part : input.meta.parts)
-      if (!part.joints.empty() && part.label != "torso" && part.joints.front() >= 0 && part.joints.front() < J &&
-          skel.joints[part.joints.front()].parent >= 0) {
-        facts[part.joints.front()].critical = true;
-        facts[part.joints.front()].part = part.label;
-      }
-    const std::vector<int> mirror = mutual_mirrors(origin, 0.03 * o.height_mm);
-    for (int j = 0; j < J; ++j) facts[j].mirror = mirror[j];
+    std::vector<JointFacts> facts = joint_facts(input, skel, V, origin, motion, o);
     // Bone directions and cross-sections.
     std::vector<Eigen::Vector3d> dir(J, Eigen::Vector3d::UnitY());
     for (int j = 0; j < J; ++j) {
@@ -376,7 +388,7 @@ Result<FabricationResult> fabricate_impl(const RiggedModel& input, const PoseSet
       fj.label = skel.joints[j].label;
       fj.keep = decisions[j].keep;
       fj.reason = decisions[j].reason;
-      fj.rho = rho[j];
+      fj.rho = facts[j].rho;
       fj.sphere = facts[j].sphere;
       fj.section_area = facts[j].section_area;
       const int p = skel.joints[j].parent;
