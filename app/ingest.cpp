@@ -154,7 +154,7 @@ int run_ingest(const IngestArgs& a) {
                 rep.symmetry.plane.normal.y(), rep.symmetry.plane.normal.z(), rep.symmetry.relative_error);
     if (!clips.clips.empty())
       std::printf("  clips: %zu carried, largest stretch %.1fx (%s), as loaded %.1fx; %d over the %.0fx limit (as loaded %d)\n",
-                  clips.clips.size(), clips.max_stretch(), clips.to_json()["worst"].get<std::string>().c_str(),
+                  clips.clips.size(), clips.max_stretch(), clips.worst().c_str(),
                   clips.max_stretch_as_loaded(), clips.over_limit(), clips.limit, clips.over_limit_as_loaded());
     std::printf("  %d vertices, %d triangles, %.2f s\n", m.mesh.num_vertices(), m.mesh.num_faces(), rep.total_seconds);
   }

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include "../shared/file_bytes.hpp"
 #include "../cli/process.hpp"
 #include "../shared/external_tool.hpp"
 #include "chimera/animate/clip_surface_check.hpp"
@@ -38,16 +39,13 @@ json read_json(const fs::path& p) {
   return json::parse(in);
 }
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using chimera_test::read_bytes;
 
 // Relative path -> contents of every file under dir.
 std::map<std::string, std::string> tree(const fs::path& dir) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = bytes(e.path());
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_bytes(e.path());
   return out;
 }
 
@@ -169,7 +167,7 @@ TEST(EvolveCli, IssueCommandContinueErrorsAndDeterminism) {
               worst_input_residual, worst_residual, worst_what.c_str());
   EXPECT_LT(worst_residual, 0.03);
   for (int g = 1; g <= 3; ++g) {
-    const std::string html = bytes(out / ("gen_" + std::to_string(g)) / "gallery.html");
+    const std::string html = read_bytes(out / ("gen_" + std::to_string(g)) / "gallery.html");
     EXPECT_NE(html.find("GLTFLoader"), std::string::npos);
     EXPECT_EQ(html.find("http://"), std::string::npos) << "no CDN";
     EXPECT_EQ(html.find("https://"), std::string::npos) << "no CDN";

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "chimera/core/face_subsets.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/point_index.hpp"
 #include "chimera/core/topology.hpp"
@@ -17,22 +18,12 @@
 namespace chimera {
 
 std::vector<Mesh> split_components(const Mesh& m) {
-  Eigen::VectorXi fc;
-  const int n = connected_components(m.F, static_cast<int>(m.V.rows()), fc);
-  std::vector<Mesh> out(n);
-  std::vector<std::vector<int>> faces(n);
-  for (int f = 0; f < m.F.rows(); ++f) faces[fc(f)].push_back(f);
-  for (int c = 0; c < n; ++c) {
-    std::map<int, int> remap;
-    std::vector<int> order;
-    for (int f : faces[c])
-      for (int k = 0; k < 3; ++k)
-        if (remap.emplace(m.F(f, k), static_cast<int>(order.size())).second) order.push_back(m.F(f, k));
-    out[c].V.resize(order.size(), 3);
-    for (size_t i = 0; i < order.size(); ++i) out[c].V.row(i) = m.V.row(order[i]);
-    out[c].F.resize(faces[c].size(), 3);
-    for (size_t i = 0; i < faces[c].size(); ++i)
-      for (int k = 0; k < 3; ++k) out[c].F(i, k) = remap[m.F(faces[c][i], k)];
+  std::vector<Mesh> out;
+  for (const std::vector<int>& faces : component_faces(m.F, static_cast<int>(m.V.rows()))) {
+    FaceSubset c = compact_faces(m.V, m.F, faces);
+    out.emplace_back();
+    out.back().V = std::move(c.V);
+    out.back().F = std::move(c.F);
   }
   return out;
 }

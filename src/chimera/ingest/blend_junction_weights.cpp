@@ -17,12 +17,23 @@ namespace chimera {
 
 namespace {
 
+// L1 distance between rows a and b, walking both (their columns ascend) without allocating:
+// called for every edge of the new surface.
 double row_l1(const SkinWeights& W, int a, int b) {
-  std::map<int, double> d;
-  for (SkinWeights::InnerIterator it(W, a); it; ++it) d[static_cast<int>(it.col())] += it.value();
-  for (SkinWeights::InnerIterator it(W, b); it; ++it) d[static_cast<int>(it.col())] -= it.value();
+  SkinWeights::InnerIterator i(W, a), j(W, b);
   double s = 0;
-  for (const auto& [j, v] : d) s += std::abs(v);
+  while (i || j) {
+    if (j && (!i || j.col() < i.col())) {
+      s += std::abs(j.value());
+      ++j;
+    } else if (i && (!j || i.col() < j.col())) {
+      s += std::abs(i.value());
+      ++i;
+    } else {
+      s += std::abs(i.value() - j.value());
+      ++i, ++j;
+    }
+  }
   return s;
 }
 

@@ -195,8 +195,9 @@ bool repair_by_filling(const MatrixX3d& V, const MatrixX3i& F, const WatertightO
 
   // Pairs inside one part make it unusable as a boolean operand; pairs across parts are what
   // the union resolves.
-  Eigen::VectorXi comp;
-  connected_components(F2, static_cast<int>(V2.rows()), comp);
+  Eigen::VectorXi comp(F2.rows());  // face -> part, as orient_parts_outward numbered them
+  for (size_t c = 0; c < parts.size(); ++c)
+    for (int f : parts[c]) comp[f] = static_cast<int>(c);
   int self_intersecting = 0;
   {
     std::vector<char> bad(parts.size(), 0);

@@ -16,8 +16,6 @@ namespace chimera {
 
 namespace {
 
-using Work = GrowableMesh;
-
 using Vec3 = Eigen::Vector3d;
 using Tri = std::array<int, 3>;
 
@@ -70,7 +68,7 @@ constexpr double kSplitMinAngleCos = 0.99862953;  // cos 3 degrees
 // never modified; created vertices may be split off, collapsed and moved.
 class SeamRemesher {
  public:
-  SeamRemesher(Work& w, const std::vector<int>& seam_faces, const SeamSmoothingOptions& opts)
+  SeamRemesher(GrowableMesh& w, const std::vector<int>& seam_faces, const SeamSmoothingOptions& opts)
       : w_(w), opts_(opts), nv0_(static_cast<int>(w.V.size())) {
     uv_ = !w_.FTC.empty();
     nrm_ = !w_.FN.empty();
@@ -525,7 +523,7 @@ class SeamRemesher {
     return edges;
   }
 
-  Work& w_;
+  GrowableMesh& w_;
   const SeamSmoothingOptions& opts_;
   const int nv0_;
   bool uv_ = false, nrm_ = false, mat_ = false;

@@ -21,8 +21,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 using Tri = std::array<int, 3>;
-using Work = GrowableMesh;
-
 }  // namespace
 
 SeamRefinement refine_seam(Mesh& mesh, std::vector<int>& seam_faces, const SeamSmoothingOptions& opts) {
@@ -91,7 +89,7 @@ SeamRefinement refine_seam(Mesh& mesh, std::vector<int>& seam_faces, const SeamS
   for (size_t i = 0; i < local.size(); ++i)
     if (is_seam[local[i]]) sub_seam.push_back(static_cast<int>(i));
 
-  Work w(sub);
+  GrowableMesh w(sub);
   const std::vector<int> origin = remesh_seam_faces(w, sub_seam, opts, out);
 
   // Splice back. Created vertices and table entries go after the mesh's own.

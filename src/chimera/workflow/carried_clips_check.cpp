@@ -26,22 +26,24 @@ int CarriedClipsCheck::over_limit_as_loaded() const {
       std::count_if(clips.begin(), clips.end(), [&](const auto& c) { return c.as_loaded.max_stretch > limit; }));
 }
 
+std::string CarriedClipsCheck::worst() const {
+  auto it = std::max_element(clips.begin(), clips.end(),
+                             [](const auto& a, const auto& b) { return a.carried.max_stretch < b.carried.max_stretch; });
+  return it == clips.end() ? std::string() : it->clip;
+}
+
 nlohmann::json CarriedClipsCheck::to_json() const {
   nlohmann::json per = nlohmann::json::array();
-  std::string worst;
-  double w = -1;
-  for (const auto& c : clips) {
+  for (const auto& c : clips)
     per.push_back({{"clip", c.clip},
                    {"max_stretch", c.carried.max_stretch},
                    {"stretch_time_s", c.carried.stretch_time},
                    {"stretch_joint", c.carried.stretch_joint},
                    {"as_loaded_max_stretch", c.as_loaded.max_stretch}});
-    if (c.carried.max_stretch > w) w = c.carried.max_stretch, worst = c.clip;
-  }
   return {{"clips", clips.size()},
           {"limit", limit},
           {"max_stretch", max_stretch()},
-          {"worst", worst},
+          {"worst", worst()},
           {"max_stretch_as_loaded", max_stretch_as_loaded()},
           {"over_limit", over_limit()},
           {"over_limit_as_loaded", over_limit_as_loaded()},

@@ -27,6 +27,7 @@ struct CarriedClipsCheck {
   double max_stretch_as_loaded() const;
   int over_limit() const;               // carried clips over the limit
   int over_limit_as_loaded() const;
+  std::string worst() const;            // the clip with the largest carried stretch ("" without clips)
   // {"clips", "limit", "max_stretch", "worst", "max_stretch_as_loaded", "over_limit",
   //  "over_limit_as_loaded", "per_clip": [{"clip", "max_stretch", "stretch_time_s",
   //  "stretch_joint", "as_loaded_max_stretch"}]}
