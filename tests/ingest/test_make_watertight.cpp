@@ -359,7 +359,8 @@ TEST(MakeWatertight, BadInputIsAnErrorAndLeavesTheModel) {
 
 namespace {
 
-// Loads a bundled character; an empty result means the reader is not in this build yet.
+// Loads a bundled character; an empty result means its reader is missing from the build, which
+// the tests treat as a failure (every bundled format has its reader).
 std::optional<RiggedModel> load_bundled(const std::string& rel) {
   const std::filesystem::path p = std::filesystem::path(CHIMERA_DATA_DIR) / rel;
   auto r = io::load_model(p);
@@ -375,7 +376,7 @@ class BundledOpen : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BundledOpen, BecomesOneClosedSolidWithNormalizedWeights) {
   auto m = load_bundled(GetParam());
-  if (!m) GTEST_SKIP() << GetParam() << ": its reader is not available in this build";
+  ASSERT_TRUE(m) << GetParam() << ": could not be loaded (its reader is part of every build)";
   ASSERT_GT(m->mesh.num_faces(), 0);
   const int joints = m->skeleton.size();
   auto r = make_watertight(*m);
@@ -398,7 +399,7 @@ class BundledWatertight : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BundledWatertight, PassesThroughUnchanged) {
   auto m = load_bundled(GetParam());
-  if (!m) GTEST_SKIP() << GetParam() << ": its reader is not available in this build";
+  ASSERT_TRUE(m) << GetParam() << ": could not be loaded (its reader is part of every build)";
   const MatrixX3d V = m->mesh.V;
   const MatrixX3i F = m->mesh.F;
   auto r = make_watertight(*m);
@@ -418,7 +419,7 @@ INSTANTIATE_TEST_SUITE_P(Characters, BundledWatertight, ::testing::Values("fox/F
 // modelled, and the report says so (the ingest's options mend it: test_refill_self_intersections).
 TEST(BundledCharacters, ManIsKeptAsModelledWithItsSelfIntersectionsReported) {
   auto m = load_bundled("man/man.off");
-  if (!m) GTEST_SKIP() << "man.off: its reader is not available in this build";
+  ASSERT_TRUE(m) << "man.off: could not be loaded (its reader is part of every build)";
   const MatrixX3d V = m->mesh.V;
   const MatrixX3i F = m->mesh.F;
   auto r = make_watertight(*m);
@@ -441,7 +442,7 @@ class BundledAll : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BundledAll, ComesOutAsOneClosedSolid) {
   auto m = load_bundled(GetParam());
-  if (!m) GTEST_SKIP() << GetParam() << ": its reader is not available in this build";
+  ASSERT_TRUE(m) << GetParam() << ": could not be loaded (its reader is part of every build)";
   auto r = make_watertight(*m);
   ASSERT_TRUE(r.ok()) << r.error().what();
   std::cout << "[ report ] " << GetParam() << ": " << r->summary() << " (self-intersecting pairs before "

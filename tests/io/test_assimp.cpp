@@ -14,6 +14,7 @@
 #include <unistd.h>
 #include <set>
 
+#include "../shared/external_tool.hpp"
 #include "chimera/core/geometry.hpp"
 #include "chimera/core/skinning.hpp"
 #include "chimera/core/topology.hpp"
@@ -507,7 +508,8 @@ int nearest(const MatrixX3d& V, const Eigen::RowVector3d& p, double* dist) {
 }
 
 void check_round_trip(const std::string& format, const std::string& ext, double tps) {
-  if (!has_exporter(format)) GTEST_SKIP() << "assimp has no '" << format << "' exporter";
+  // Debian's libassimp (scripts/bootstrap) has it: a missing exporter fails unless CHIMERA_ALLOW_SKIP=1.
+  CHIMERA_REQUIRE_TOOL(has_exporter(format) ? std::string() : "assimp has no '" + format + "' exporter");
   const RiggedModel truth = rigged_cylinder();
   ASSERT_EQ(validate_model(truth), "");
   // Our own ground truth first: LBS at rest reproduces V.
@@ -592,7 +594,7 @@ TEST(Assimp, RiggedCylinderRoundTripsThroughCollada) { check_round_trip("collada
 TEST(Assimp, RiggedCylinderRoundTripsThroughFbx) { check_round_trip("fbxa", "fbx", 1.0); }
 
 TEST(Assimp, EmbeddedFbxTextureBecomesAnImage) {
-  if (!has_exporter("fbxa")) GTEST_SKIP() << "assimp has no 'fbxa' exporter";
+  CHIMERA_REQUIRE_TOOL(has_exporter("fbxa") ? std::string() : std::string("assimp has no 'fbxa' exporter"));
   const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + "embedded pixel bytes";
   const fs::path p = scratch_dir() / "embedded.fbx";
   {
